@@ -1,0 +1,72 @@
+//! Subcommands and their flags (the public command-line interface).
+
+mod demo;
+mod replay;
+mod run;
+mod sim;
+mod watch;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "headingd",
+    version,
+    about = "Serial compass daemon with online magnetometer calibration"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Run the daemon: read the module, calibrate, serve clients.
+    Run(run::Args),
+    /// Generate a module's byte stream from a simulated scenario.
+    Sim(sim::Args),
+    /// Simulator on a pty feeding the real daemon, with a live view and the
+    /// paper's section 3.1 reproduced at the end.
+    Demo(demo::Args),
+    /// Print the daemon's live stream for people.
+    Watch(watch::Args),
+    /// Run a recorded byte stream through the pipeline; NDJSON to stdout.
+    Replay(replay::Args),
+}
+
+impl Cli {
+    /// Commands that print for people keep the log quiet.
+    pub fn default_log_level(&self) -> &'static str {
+        match self.command {
+            Command::Run(_) => "info",
+            _ => "warn",
+        }
+    }
+}
+
+pub fn dispatch(cli: Cli) -> Result<(), String> {
+    match cli.command {
+        Command::Run(a) => run::run(a),
+        Command::Sim(a) => sim::run(a),
+        Command::Demo(a) => demo::run(a),
+        Command::Watch(a) => watch::run(a),
+        Command::Replay(a) => replay::run(a),
+    }
+}
+
+/// The configuration file flag shared by several commands.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct ConfigArg {
+    /// Configuration file (default: /etc/headingd/headingd.toml if present).
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+}
+
+pub fn runtime() -> Result<tokio::runtime::Runtime, String> {
+    tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .map_err(|e| format!("cannot start the async runtime: {e}"))
+}

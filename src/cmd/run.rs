@@ -1,0 +1,35 @@
+//! `headingd run`: the daemon.
+
+use super::ConfigArg;
+use headingd::config::{self, Overrides};
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    pub config: ConfigArg,
+    /// Serial device (overrides device.path).
+    #[arg(long, value_name = "PATH")]
+    pub device: Option<PathBuf>,
+    /// Line speed (overrides device.baud).
+    #[arg(long, value_name = "N")]
+    pub baud: Option<u32>,
+    /// Client socket (overrides output.socket).
+    #[arg(long, value_name = "PATH")]
+    pub socket: Option<PathBuf>,
+}
+
+pub fn run(a: Args) -> Result<(), String> {
+    let cfg = config::load(
+        a.config.config.as_deref(),
+        &Overrides {
+            device: a.device,
+            baud: a.baud,
+            socket: a.socket,
+        },
+    )
+    .map_err(|e| e.to_string())?;
+    super::runtime()?
+        .block_on(headingd::daemon::run_until_signal(cfg))
+        .map_err(|e| e.to_string())
+}

@@ -1,0 +1,83 @@
+//! `headingd sim`: the simulated module's byte stream, to a pty or a file.
+
+use headingd::protocol::witmotion::Scales;
+use headingd::sim::link::{write_paced, PtyLink};
+use headingd::sim::{generate, scenario, stream, Scenario};
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Scenario name.
+    #[arg(long, default_value = "paper", value_parser = clap::builder::PossibleValuesParser::new(scenario::NAMES))]
+    pub scenario: String,
+    /// Times real time; 0 = as fast as the reader takes it.
+    #[arg(long, default_value_t = 1.0)]
+    pub speed: f64,
+    /// Noise seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Make a pseudo-terminal and symlink its slave end at PATH.
+    #[arg(
+        long,
+        value_name = "PATH",
+        conflicts_with = "output",
+        required_unless_present = "output"
+    )]
+    pub link: Option<PathBuf>,
+    /// Write the bytes to FILE instead.
+    #[arg(long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Write one JSON line of truth per sample to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub truth: Option<PathBuf>,
+    /// Do not send the module's time packets (0x50), as a module with the
+    /// default content register does not.
+    #[arg(long)]
+    pub no_time: bool,
+}
+
+pub fn run(a: Args) -> Result<(), String> {
+    if !(a.speed >= 0.0 && a.speed.is_finite()) {
+        return Err("--speed must be a number >= 0".into());
+    }
+    let mut sc = Scenario::by_name(&a.scenario).ok_or("unknown scenario")?;
+    sc.send_time = !a.no_time;
+    let samples = generate(&sc, a.seed);
+    let scales = Scales::default();
+    let cycles: Vec<(f64, Vec<u8>)> = samples
+        .iter()
+        .map(|s| {
+            let mut b = Vec::with_capacity(64);
+            stream::encode_sample(s, sc.send_time, &scales, &mut b);
+            (s.t_s, b)
+        })
+        .collect();
+    if let Some(path) = &a.truth {
+        let text: String = samples.iter().map(stream::truth_line).collect();
+        std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    let stop = AtomicBool::new(false);
+    let iter = cycles.iter().map(|(t, b)| (*t, b.as_slice()));
+    if let Some(out) = &a.output {
+        let mut f = std::io::BufWriter::new(
+            std::fs::File::create(out).map_err(|e| format!("{}: {e}", out.display()))?,
+        );
+        write_paced(&mut f, iter, a.speed, &stop).map_err(|e| e.to_string())?;
+        f.flush().map_err(|e| e.to_string())?;
+        eprintln!("wrote {} samples to {}", samples.len(), out.display());
+    } else if let Some(link) = &a.link {
+        let mut pty = PtyLink::open(Some(link)).map_err(|e| format!("{}: {e}", link.display()))?;
+        println!("{} -> {}", link.display(), pty.slave_path.display());
+        let _ = std::io::stdout().flush();
+        write_paced(pty.master(), iter, a.speed, &stop).map_err(|e| e.to_string())?;
+        eprintln!(
+            "sent {} samples ({} s of scenario {})",
+            samples.len(),
+            sc.duration_s,
+            sc.name
+        );
+    }
+    Ok(())
+}

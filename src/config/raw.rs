@@ -1,0 +1,139 @@
+//! The configuration file as written: every key, its unit and its default.
+//! Unknown keys and wrong types are refused by serde with the key's name and
+//! line; ranges are checked in [`super::validate`].
+
+use serde::Deserialize;
+use std::path::PathBuf;
+
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawConfig {
+    pub device: RawDevice,
+    pub output: RawOutput,
+    pub heading: RawHeading,
+    pub magnetometer: RawMagnetometer,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum ProtocolName {
+    Witmotion,
+}
+
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawDevice {
+    /// Serial device path.
+    pub path: PathBuf,
+    /// Line speed, bits/s.
+    pub baud: u32,
+    pub protocol: ProtocolName,
+    /// The module's output rate, Hz (used for any dt when it sends no time).
+    pub rate_hz: f64,
+    /// Accelerometer full scale, g (module register 0x21).
+    pub accel_range_g: f64,
+    /// Gyroscope full scale, °/s (module register 0x20).
+    pub gyro_range_dps: f64,
+}
+
+impl Default for RawDevice {
+    fn default() -> RawDevice {
+        RawDevice {
+            path: PathBuf::from("/dev/ttyUSB0"),
+            baud: 9600,
+            protocol: ProtocolName::Witmotion,
+            rate_hz: 10.0,
+            accel_range_g: 16.0,
+            gyro_range_dps: 2000.0,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawOutput {
+    /// Unix socket clients connect to.
+    pub socket: PathBuf,
+    /// Records buffered for each client before a slow one starts skipping.
+    pub client_queue: usize,
+}
+
+impl Default for RawOutput {
+    fn default() -> RawOutput {
+        RawOutput {
+            socket: PathBuf::from("/run/headingd/headingd.sock"),
+            client_queue: 1024,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawHeading {
+    /// Magnetic declination, degrees, east positive: heading = mheading + this.
+    pub declination_deg: f64,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum EstimatorName {
+    /// The paper's recursive least squares.
+    Rls,
+}
+
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawMagnetometer {
+    /// Local field strength in the unit calibrated values are reported in.
+    pub field_strength: f64,
+    /// Counts divided out before fitting; absent = the first sample's magnitude.
+    pub scale_counts: Option<f64>,
+    pub estimator: EstimatorName,
+    /// Fraction (0..1) of field directions seen before "N".
+    pub min_coverage: f64,
+    /// RMS misfit allowed for "N", % of the field.
+    pub max_residual_pct: f64,
+    /// Largest turn of any direction over the stability window for "N", degrees.
+    pub max_change_deg: f64,
+    /// Stability window, seconds of sample time.
+    pub stability_window_s: f64,
+    pub rls: RawRls,
+}
+
+impl Default for RawMagnetometer {
+    fn default() -> RawMagnetometer {
+        let c = crate::calib::CalibratorConfig::default();
+        RawMagnetometer {
+            field_strength: c.field_strength,
+            scale_counts: None,
+            estimator: EstimatorName::Rls,
+            min_coverage: c.min_coverage,
+            max_residual_pct: c.max_residual_pct,
+            max_change_deg: c.max_change_deg,
+            stability_window_s: c.stability_window_s,
+            rls: RawRls::default(),
+        }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawRls {
+    /// p₀ in P₀ = p₀·I, normalised units².
+    pub initial_covariance: f64,
+    /// The noise term R, normalised units².
+    pub noise: f64,
+    /// Forgetting factor λ in (0, 1]; 1 = none (the paper's).
+    pub forgetting: f64,
+}
+
+impl Default for RawRls {
+    fn default() -> RawRls {
+        let s = crate::calib::rls::RlsSettings::default();
+        RawRls {
+            initial_covariance: s.initial_covariance,
+            noise: s.noise,
+            forgetting: s.forgetting,
+        }
+    }
+}

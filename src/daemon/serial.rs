@@ -1,0 +1,114 @@
+//! The serial reader: the one place bytes enter and the host clock is read.
+//!
+//! Opens the configured path (8N1, no flow control, exclusive), reads with a
+//! short timeout (a timeout means "no data", and is when the stop flag is
+//! checked), stamps each read with the host time, runs the pure core and
+//! hands the encoded lines to the broadcast channel, which never blocks.
+//! A read error or end of file closes the port and reopens it by path after
+//! a pause; the core, and with it the calibration, is kept.
+
+use super::stats::Stats;
+use super::Line;
+use crate::config::Config;
+use crate::pipeline::Pipeline;
+use crate::time::Timestamp;
+use serialport::{DataBits, FlowControl, Parity, StopBits, TTYPort};
+use std::io::{self, Read};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+use tokio::sync::broadcast;
+
+/// How long one read waits for data before the stop flag is looked at.
+const READ_TIMEOUT: Duration = Duration::from_millis(100);
+/// Pause before reopening a device that failed.
+const REOPEN_DELAY: Duration = Duration::from_secs(1);
+
+pub fn open(cfg: &Config) -> serialport::Result<TTYPort> {
+    let path = cfg.device_path.to_string_lossy();
+    let mut port = serialport::new(path, cfg.baud)
+        .data_bits(DataBits::Eight)
+        .parity(Parity::None)
+        .stop_bits(StopBits::One)
+        .flow_control(FlowControl::None)
+        .timeout(READ_TIMEOUT)
+        .open_native()?;
+    port.set_exclusive(true)?;
+    Ok(port)
+}
+
+pub fn run(
+    cfg: &Config,
+    mut pipeline: Pipeline,
+    tx: &broadcast::Sender<Line>,
+    stop: &AtomicBool,
+    stats: &Stats,
+) {
+    let mut last_complaint: Option<Instant> = None;
+    while !stop.load(Ordering::Relaxed) {
+        match open(cfg) {
+            Ok(port) => {
+                Stats::add(&stats.opens, 1);
+                last_complaint = None;
+                tracing::info!(device = %cfg.device_path.display(), baud = cfg.baud, "device open");
+                match read_until_error(port, &mut pipeline, tx, stop, stats) {
+                    Ok(()) => break,
+                    Err(e) => {
+                        tracing::warn!(device = %cfg.device_path.display(), error = %e, "device lost; reopening")
+                    }
+                }
+            }
+            Err(e) => {
+                // say it once a minute, not once a second
+                if last_complaint.is_none_or(|t| t.elapsed() >= Duration::from_secs(60)) {
+                    tracing::warn!(device = %cfg.device_path.display(), error = %e, "cannot open device; retrying");
+                    last_complaint = Some(Instant::now());
+                }
+            }
+        }
+        let until = Instant::now() + REOPEN_DELAY;
+        while Instant::now() < until && !stop.load(Ordering::Relaxed) {
+            std::thread::sleep(READ_TIMEOUT);
+        }
+    }
+}
+
+/// Reads until `stop` (returns Ok) or a device error (returns it).
+fn read_until_error(
+    mut port: TTYPort,
+    pipeline: &mut Pipeline,
+    tx: &broadcast::Sender<Line>,
+    stop: &AtomicBool,
+    stats: &Stats,
+) -> io::Result<()> {
+    let mut buf = [0u8; 4096];
+    let mut records = Vec::new();
+    let mut line = Vec::with_capacity(1024);
+    while !stop.load(Ordering::Relaxed) {
+        let n = match port.read(&mut buf) {
+            Ok(0) => return Err(io::Error::new(io::ErrorKind::UnexpectedEof, "end of file")),
+            Ok(n) => n,
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    io::ErrorKind::TimedOut
+                        | io::ErrorKind::Interrupted
+                        | io::ErrorKind::WouldBlock
+                ) =>
+            {
+                continue
+            }
+            Err(e) => return Err(e),
+        };
+        let now = Timestamp::now();
+        Stats::add(&stats.bytes_read, n as u64);
+        pipeline.push(&buf[..n], now, &mut records);
+        for r in records.drain(..) {
+            line.clear();
+            r.write_json(&mut line);
+            Stats::add(&stats.records, 1);
+            // no receivers is fine: nobody is listening right now
+            let _ = tx.send(Line::from(line.as_slice()));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,159 @@
+//! The pure core: serial bytes in, records out.
+//!
+//! ```text
+//! bytes ─► Decoder ─► Packet ─► Assembler ─► Sample ─► Calibrator ─► tilt/heading ─► Record
+//! ```
+//!
+//! No I/O and no clock: the caller passes the host time at which the bytes
+//! were read, and it is used only when the module sends no time of its own.
+//! The daemon, `replay`, `demo` and the tests all drive this one type, so a
+//! stream gives the same records however fast it is fed.
+
+use crate::attitude::tilt;
+use crate::calib::{Calibrator, CalibratorConfig, MagStatus};
+use crate::protocol::witmotion::{DecodeCounters, Decoder, Packet, Scales};
+use crate::report::{Att, Cal, Record};
+use crate::sample::Sample;
+use crate::time::Timestamp;
+use std::sync::Arc;
+
+/// Everything the core needs to know, already validated.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CoreConfig {
+    /// Reported as `device` in every record.
+    pub device: Arc<str>,
+    pub scales: Scales,
+    pub calibrator: CalibratorConfig,
+    /// Added to the magnetic heading to give the true heading, degrees east.
+    pub declination_deg: f64,
+}
+
+impl Default for CoreConfig {
+    fn default() -> CoreConfig {
+        CoreConfig {
+            device: Arc::from("sim"),
+            scales: Scales::default(),
+            calibrator: CalibratorConfig::default(),
+            declination_deg: 0.0,
+        }
+    }
+}
+
+/// Counters of the whole core, for status reports.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CoreCounters {
+    pub decode: DecodeCounters,
+    pub samples: u64,
+    pub empty_cycles: u64,
+}
+
+pub struct Pipeline {
+    cfg: CoreConfig,
+    decoder: Decoder,
+    assembler: crate::assembler::Assembler,
+    calibrator: Calibrator,
+    samples: Vec<Sample>,
+    last_cal: Option<(Timestamp, MagStatus)>,
+    n_samples: u64,
+}
+
+/// Interval between CAL records, seconds of sample time.
+const CAL_INTERVAL_S: f64 = 1.0;
+
+impl Pipeline {
+    pub fn new(cfg: CoreConfig) -> Pipeline {
+        Pipeline {
+            calibrator: Calibrator::new(cfg.calibrator.clone()),
+            cfg,
+            decoder: Decoder::new(),
+            assembler: crate::assembler::Assembler::new(),
+            samples: Vec::new(),
+            last_cal: None,
+            n_samples: 0,
+        }
+    }
+
+    /// For byte streams with no read times (files): samples without module
+    /// time are stamped at `rate_hz` from `start`.
+    pub fn with_synthetic_clock(mut self, start: Timestamp, rate_hz: f64) -> Pipeline {
+        self.assembler = std::mem::take(&mut self.assembler).with_synthetic_clock(start, rate_hz);
+        self
+    }
+
+    /// Feeds bytes read at `host_time`; records for completed samples go to `out`.
+    pub fn push(&mut self, bytes: &[u8], host_time: Timestamp, out: &mut Vec<Record>) {
+        self.decoder.push(bytes);
+        while let Some(frame) = self.decoder.next_frame() {
+            let packet = Packet::parse(&frame, &self.cfg.scales);
+            self.assembler.push(&packet, host_time, &mut self.samples);
+        }
+        self.drain_samples(out);
+    }
+
+    /// Ends the stream: a cycle still waiting for its last packet is emitted.
+    pub fn finish(&mut self, out: &mut Vec<Record>) {
+        self.assembler.finish(&mut self.samples);
+        self.drain_samples(out);
+    }
+
+    fn drain_samples(&mut self, out: &mut Vec<Record>) {
+        let mut samples = std::mem::take(&mut self.samples);
+        for s in samples.drain(..) {
+            self.process(&s, out);
+        }
+        self.samples = samples;
+    }
+
+    /// One assembled sample through calibration and heading.
+    pub fn process(&mut self, s: &Sample, out: &mut Vec<Record>) {
+        self.n_samples += 1;
+        let mag = s
+            .mag_raw
+            .and_then(|raw| self.calibrator.update(&raw, s.time));
+        let status = self.calibrator.status();
+        let mut att = Att::new(self.cfg.device.clone(), s.time, status.letter());
+        if let Some(a) = &s.accel_g {
+            att.set_accel_g(a);
+            if let Some(t) = tilt::attitude(a, mag.as_ref()) {
+                let true_h = t
+                    .mheading_deg
+                    .map(|h| (h + self.cfg.declination_deg).rem_euclid(360.0));
+                att.set_angles(true_h, t.mheading_deg, t.pitch_deg, t.roll_deg, t.dip_deg);
+            }
+        }
+        if let Some(m) = &mag {
+            att.set_mag(m, self.cfg.calibrator.field_strength);
+        }
+        if let Some(w) = &s.gyro_dps {
+            att.set_gyro_dps(w);
+        }
+        att.temp = s.temp_c.map(|t| crate::report::round(t, 2));
+        out.push(Record::Att(att));
+
+        let due = match self.last_cal {
+            None => true,
+            Some((t, st)) => st != status || s.time < t || s.time.secs_since(t) >= CAL_INTERVAL_S,
+        };
+        if due {
+            self.last_cal = Some((s.time, status));
+            out.push(Record::Cal(Box::new(Cal::from_calibrator(
+                self.cfg.device.clone(),
+                s.time,
+                &self.calibrator,
+                self.cfg.calibrator.field_strength,
+            ))));
+        }
+    }
+
+    pub fn calibrator(&self) -> &Calibrator {
+        &self.calibrator
+    }
+
+    pub fn counters(&self) -> CoreCounters {
+        CoreCounters {
+            decode: self.decoder.counters(),
+            samples: self.n_samples,
+            empty_cycles: self.assembler.empty_cycles,
+        }
+    }
+}

@@ -1,0 +1,14 @@
+//! The simulator: a module's byte stream for a scenario, with the truth.
+//!
+//! Pure parts ([`scenario`], [`motion`], [`generate`], [`stream`]) make the
+//! bytes; [`link`] is the only I/O: a pseudo-terminal pair and a paced writer.
+
+pub mod generate;
+pub mod link;
+pub mod motion;
+pub mod rng;
+pub mod scenario;
+pub mod stream;
+
+pub use generate::{generate, SimSample};
+pub use scenario::Scenario;

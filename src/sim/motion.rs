@@ -1,0 +1,153 @@
+//! Motion profiles: the attitude of the body as a function of time.
+//!
+//! Angles follow the PSINS toolbox the paper builds on: `[pitch, roll, yaw]`
+//! with yaw counter-clockwise about "up", body axes right-forward-up, and
+//! `Cnb = Rz(yaw)·Rx(pitch)·Ry(roll)`. [`Motion::body_to_enu`] converts to
+//! our body frame (x forward, y left, z up).
+
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+/// Piecewise-constant Euler-angle rates, `[pitch, roll, yaw]` in °/s, each
+/// held until `until_s`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Segment {
+    pub until_s: f64,
+    pub rates_dps: [f64; 3],
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Motion {
+    /// The paper's Table 1 style: integrate piecewise-constant Euler rates.
+    EulerRates(Vec<Segment>),
+    /// A smooth tumble through most orientations (sums of sinusoids), for
+    /// the general case: pitch within ±55°, roll through ±160°, yaw turning.
+    Tumble,
+}
+
+/// Table 1 of the paper (section 3.1), columns read as [pitch, roll, yaw].
+pub fn paper_table1() -> Vec<Segment> {
+    let s = |until_s, p, r, y| Segment {
+        until_s,
+        rates_dps: [p, r, y],
+    };
+    vec![
+        s(10.0, 0.0, 0.0, 0.0),
+        s(19.0, 1.0, 1.0, 40.0),
+        s(29.0, 1.0, 1.0, 0.0),
+        s(39.0, -1.0, 1.0, 1.0),
+        s(49.0, 0.0, 4.0, 0.0),
+        s(59.0, 0.0, -4.0, 0.0),
+        s(77.0, 0.0, 0.0, -10.0),
+        s(87.0, 1.0, 1.0, 0.0),
+        s(97.0, -1.0, 1.0, 1.0),
+        s(115.0, 0.0, 0.0, -10.0),
+        s(125.0, 1.0, 1.0, 0.0),
+        s(135.0, -1.0, 1.0, 1.0),
+        s(145.0, 1.0, 1.0, 0.0),
+        s(155.0, -1.0, 1.0, 1.0),
+        s(173.0, 0.0, 0.0, 10.0),
+        s(200.0, 0.0, 0.0, 0.0),
+    ]
+}
+
+impl Motion {
+    /// PSINS angles `[pitch, roll, yaw]` in degrees at `t_s`.
+    pub fn psins_angles_deg(&self, t_s: f64) -> [f64; 3] {
+        match self {
+            Motion::EulerRates(segs) => {
+                let mut a = [0.0; 3];
+                let mut from = 0.0;
+                for seg in segs {
+                    let dt = (t_s.min(seg.until_s) - from).max(0.0);
+                    for (ai, r) in a.iter_mut().zip(seg.rates_dps) {
+                        *ai += r * dt;
+                    }
+                    if t_s <= seg.until_s {
+                        break;
+                    }
+                    from = seg.until_s;
+                }
+                a
+            }
+            Motion::Tumble => {
+                let w = |period: f64| std::f64::consts::TAU * t_s / period;
+                [
+                    55.0 * w(41.0).sin(),
+                    160.0 * (w(29.0) + 0.5).sin(),
+                    12.0 * t_s + 30.0 * w(53.0).sin(),
+                ]
+            }
+        }
+    }
+
+    /// Rotation taking our body axes (x forward, y left, z up) to east-north-up.
+    pub fn body_to_enu(&self, t_s: f64) -> Matrix3<f64> {
+        let [p, r, y] = self.psins_angles_deg(t_s).map(f64::to_radians);
+        let cnb = Rotation3::from_axis_angle(&Vector3::z_axis(), y)
+            * Rotation3::from_axis_angle(&Vector3::x_axis(), p)
+            * Rotation3::from_axis_angle(&Vector3::y_axis(), r);
+        // our (forward, left, up) expressed in PSINS (right, forward, up)
+        let flu_to_rfu = Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
+        cnb.matrix() * flu_to_rfu
+    }
+
+    /// Body angular rate (our axes), °/s, by a central difference.
+    pub fn body_rate_dps(&self, t_s: f64) -> Vector3<f64> {
+        let d = 1e-5;
+        let r = self.body_to_enu(t_s);
+        let w = (r.transpose() * self.body_to_enu(t_s + d)
+            - r.transpose() * self.body_to_enu(t_s - d))
+            / (2.0 * d);
+        // w ≈ [ω×]; take the skew part
+        Vector3::new(
+            w[(2, 1)] - w[(1, 2)],
+            w[(0, 2)] - w[(2, 0)],
+            w[(1, 0)] - w[(0, 1)],
+        )
+        .map(|v| (v / 2.0).to_degrees())
+    }
+}
+
+/// Heading (clockwise from north), pitch and roll, degrees, of a body attitude.
+pub fn heading_pitch_roll_deg(body_to_enu: &Matrix3<f64>) -> (f64, f64, f64) {
+    let r = body_to_enu;
+    let heading = r[(0, 0)].atan2(r[(1, 0)]).to_degrees().rem_euclid(360.0);
+    let pitch = r[(2, 0)].atan2(r[(2, 1)].hypot(r[(2, 2)])).to_degrees();
+    let roll = r[(2, 1)].atan2(r[(2, 2)]).to_degrees();
+    (heading, pitch, roll)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_profile_ends_where_the_paper_says() {
+        let m = Motion::EulerRates(paper_table1());
+        let [p, r, y] = m.psins_angles_deg(200.0);
+        assert!((p - 9.0).abs() < 1e-9 && (r - 89.0).abs() < 1e-9 && (y - 220.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn psins_angles_map_to_our_conventions() {
+        // yaw 30° counter-clockwise = heading 330°; pitch and roll keep their sign
+        let m = Motion::EulerRates(vec![Segment {
+            until_s: 1.0,
+            rates_dps: [10.0, 20.0, 30.0],
+        }]);
+        let (h, p, r) = heading_pitch_roll_deg(&m.body_to_enu(1.0));
+        assert!((h - 330.0).abs() < 1e-9, "{h}");
+        assert!((p - 10.0).abs() < 1e-9, "{p}");
+        assert!((r - 20.0).abs() < 1e-9, "{r}");
+    }
+
+    #[test]
+    fn body_rate_of_a_pure_yaw_turn() {
+        let m = Motion::EulerRates(vec![Segment {
+            until_s: 10.0,
+            rates_dps: [0.0, 0.0, 40.0],
+        }]);
+        let w = m.body_rate_dps(5.0);
+        assert!((w - Vector3::new(0.0, 0.0, 40.0)).norm() < 1e-4, "{w}");
+    }
+}

@@ -1,0 +1,105 @@
+//! Simulated worlds: a field, a sensor with its errors, a motion.
+//!
+//! The magnetometer model is the paper's, inverted:
+//! `raw = M⁻¹ H_body + H0 + noise`, in the scenario's field unit (mGs), then
+//! multiplied by `counts_per_unit` and rounded to the module's `i16` counts.
+//! The accelerometer reads gravity only (the paper's "exact tilt"), plus
+//! optional noise; the gyro reads the body rate plus bias and noise.
+
+use super::motion::{paper_table1, Motion};
+use crate::calib::Calibration;
+use crate::time::Timestamp;
+use nalgebra::{Matrix3, Vector3};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scenario {
+    pub name: &'static str,
+    pub rate_hz: f64,
+    pub duration_s: f64,
+    /// Local field, east-north-up, mGs.
+    pub field_enu: Vector3<f64>,
+    /// Sensor error model: `raw = m_inv · H_body + h0` (mGs).
+    pub m_inv: Matrix3<f64>,
+    pub h0: Vector3<f64>,
+    /// Magnetometer noise, σ per axis, mGs.
+    pub mag_noise: f64,
+    /// Module counts per mGs.
+    pub counts_per_unit: f64,
+    pub accel_noise_g: f64,
+    pub gyro_noise_dps: f64,
+    pub gyro_bias_dps: Vector3<f64>,
+    pub motion: Motion,
+    /// Time of the first sample.
+    pub start: Timestamp,
+    /// Whether the module sends its time (0x50) with every sample.
+    pub send_time: bool,
+}
+
+pub const NAMES: &[&str] = &["paper", "tumble"];
+
+impl Scenario {
+    /// Section 3.1 of the paper: IGRF field at Harbin, 10 Hz for 200 s,
+    /// `M⁻¹ = 0.8 I`, `H0 = [100, 100, 100]` mGs, 1 mGs noise, Table 1 motion.
+    pub fn paper() -> Scenario {
+        Scenario {
+            name: "paper",
+            rate_hz: 10.0,
+            duration_s: 200.0,
+            field_enu: Vector3::new(-47.388, 242.070, -499.743),
+            m_inv: Matrix3::identity() * 0.8,
+            h0: Vector3::new(100.0, 100.0, 100.0),
+            mag_noise: 1.0,
+            counts_per_unit: 10.0,
+            accel_noise_g: 0.0,
+            gyro_noise_dps: 0.0,
+            gyro_bias_dps: Vector3::zeros(),
+            motion: Motion::EulerRates(paper_table1()),
+            start: Timestamp::from_civil(2026, 1, 1, 0, 0, 0, 0).unwrap_or_default(),
+            send_time: true,
+        }
+    }
+
+    /// The general case: anisotropic soft iron with off-diagonal terms, a
+    /// southern-hemisphere field (inclination about -61°), a tumbling motion.
+    pub fn tumble() -> Scenario {
+        Scenario {
+            name: "tumble",
+            field_enu: Vector3::new(25.0, 230.0, 420.0),
+            m_inv: Matrix3::new(0.95, 0.04, -0.03, 0.04, 1.08, 0.05, -0.03, 0.05, 0.90),
+            h0: Vector3::new(-150.0, 80.0, 210.0),
+            motion: Motion::Tumble,
+            ..Scenario::paper()
+        }
+    }
+
+    pub fn by_name(name: &str) -> Option<Scenario> {
+        match name {
+            "paper" => Some(Scenario::paper()),
+            "tumble" => Some(Scenario::tumble()),
+            _ => None,
+        }
+    }
+
+    pub fn samples(&self) -> usize {
+        (self.duration_s * self.rate_hz).round() as usize
+    }
+
+    /// Declination of the field, degrees east of true north.
+    pub fn declination_deg(&self) -> f64 {
+        self.field_enu.x.atan2(self.field_enu.y).to_degrees()
+    }
+
+    pub fn field_strength(&self) -> f64 {
+        self.field_enu.norm()
+    }
+
+    /// The calibration that undoes this sensor exactly, in daemon units
+    /// (counts in, units of `field_strength` out).
+    pub fn true_calibration(&self, field_strength: f64) -> Option<Calibration> {
+        let m = self.m_inv.try_inverse()?;
+        Some(Calibration {
+            m: m * (field_strength / (self.field_strength() * self.counts_per_unit)),
+            h0: self.h0 * self.counts_per_unit,
+        })
+    }
+}
