@@ -92,6 +92,7 @@ pub fn scenario_config(sc: &Scenario, device: &Path, dir: &Path) -> Config {
         rate_hz: sc.rate_hz,
         socket: dir.join("headingd.sock"),
         client_queue: 4096,
+        client_timeout: Duration::from_secs(5),
         core,
     }
 }
@@ -166,25 +167,7 @@ async fn collect(
         .enumerate()
         .map(|(i, s)| (s.time.to_string(), i))
         .collect();
-    let mut bytes: Vec<(f64, Vec<u8>)> = Vec::with_capacity(sim.len());
-    for s in &sim {
-        let mut b = Vec::with_capacity(64);
-        stream::encode_sample(s, sc.send_time, &cfg.core.scales, &mut b);
-        bytes.push((s.t_s, b));
-    }
-    let mut master = link.master().try_clone_native().map_err(io::Error::other)?;
-    let stop = Arc::new(AtomicBool::new(false));
-    let writer = {
-        let stop = stop.clone();
-        std::thread::spawn(move || {
-            write_paced(
-                &mut master,
-                bytes.iter().map(|(t, b)| (*t, b.as_slice())),
-                speed,
-                &stop,
-            )
-        })
-    };
+    let writer = Writer::start(link, encode_cycles(sc, &sim, &cfg.core.scales), speed)?;
     let mut out = RunResult {
         sim: Vec::new(),
         att: Vec::with_capacity(sim.len()),
@@ -234,14 +217,59 @@ async fn collect(
             _ => on_record(&v, None),
         }
     };
-    stop.store(true, std::sync::atomic::Ordering::Relaxed);
-    let written = writer
-        .join()
-        .map_err(|_| io::Error::other("writer thread panicked"))?;
+    let written = writer.finish();
     received?;
     written?;
     out.sim = sim;
     Ok(out)
+}
+
+/// The byte stream of each simulated cycle, with its scenario time.
+pub fn encode_cycles(sc: &Scenario, sim: &[SimSample], scales: &Scales) -> Vec<(f64, Vec<u8>)> {
+    sim.iter()
+        .map(|s| {
+            let mut b = Vec::with_capacity(64);
+            stream::encode_sample(s, sc.send_time, scales, &mut b);
+            (s.t_s, b)
+        })
+        .collect()
+}
+
+/// The simulated module writing into the pty master from its own thread.
+pub struct Writer {
+    stop: Arc<AtomicBool>,
+    thread: std::thread::JoinHandle<io::Result<()>>,
+}
+
+impl Writer {
+    pub fn start(
+        link: &mut PtyLink,
+        cycles: Vec<(f64, Vec<u8>)>,
+        speed: f64,
+    ) -> io::Result<Writer> {
+        let mut master = link.master().try_clone_native().map_err(io::Error::other)?;
+        let stop = Arc::new(AtomicBool::new(false));
+        let s = stop.clone();
+        let thread = std::thread::spawn(move || {
+            write_paced(
+                &mut master,
+                cycles.iter().map(|(t, b)| (*t, b.as_slice())),
+                speed,
+                &s,
+            )
+        });
+        Ok(Writer { stop, thread })
+    }
+
+    /// Stops writing (if not done) and returns how the writing went.
+    pub fn finish(self) -> io::Result<()> {
+        self.stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        match self.thread.join() {
+            Ok(Err(e)) if e.kind() == io::ErrorKind::Interrupted => Ok(()),
+            Ok(r) => r,
+            Err(_) => Err(io::Error::other("writer thread panicked")),
+        }
+    }
 }
 
 fn att_point(v: &Value, index: usize, truth: &SimSample) -> AttPoint {

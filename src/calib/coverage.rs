@@ -4,6 +4,7 @@
 //! that only has to grow with coverage.
 
 use nalgebra::Vector3;
+use std::collections::HashMap;
 
 pub const BINS: usize = 24;
 
@@ -48,25 +49,45 @@ pub fn centres() -> [Vector3<f64>; BINS] {
     out
 }
 
+/// A sparse memory of where raw samples have been: one representative per
+/// cell of a grid over normalised raw space. Coverage is judged by binning
+/// these points with the *current* calibration, so early, wrong calibrations
+/// leave no trace in it. Adding is one hash look-up; judging walks at most
+/// [`MAX_CELLS`] points and is done once a second.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Coverage {
-    counts: [u32; BINS],
+    cells: HashMap<[i32; 3], Vector3<f64>>,
 }
 
+/// Cell edge in normalised units (the field's radius is about 1).
+const CELL: f64 = 0.1;
+/// Bound on memory: a sphere of radius 1 touches about 1,300 cells.
+pub const MAX_CELLS: usize = 4096;
+
 impl Coverage {
-    pub fn add(&mut self, dir: &Vector3<f64>) -> Option<usize> {
-        let b = bin_of(dir)?;
-        self.counts[b] = self.counts[b].saturating_add(1);
-        Some(b)
+    /// Remembers a normalised raw sample if its cell is new.
+    pub fn add(&mut self, h: &Vector3<f64>) {
+        if self.cells.len() >= MAX_CELLS || !h.iter().all(|v| v.is_finite()) {
+            return;
+        }
+        let key = [0, 1, 2].map(|i| (h[i] / CELL).floor().clamp(-1e6, 1e6) as i32);
+        self.cells.entry(key).or_insert(*h);
     }
 
-    /// Fraction of bins with at least one sample.
-    pub fn fraction(&self) -> f64 {
-        self.counts.iter().filter(|&&c| c > 0).count() as f64 / BINS as f64
+    /// Fraction of the 24 direction bins reached by the remembered points
+    /// once `to_body` (the current calibration) maps them to field vectors.
+    pub fn fraction(&self, to_body: impl Fn(&Vector3<f64>) -> Vector3<f64>) -> f64 {
+        let mut hit = [false; BINS];
+        for p in self.cells.values() {
+            if let Some(b) = bin_of(&to_body(p)) {
+                hit[b] = true;
+            }
+        }
+        hit.iter().filter(|&&h| h).count() as f64 / BINS as f64
     }
 
-    pub fn count(&self, bin: usize) -> u32 {
-        self.counts[bin]
+    pub fn points(&self) -> usize {
+        self.cells.len()
     }
 }
 
@@ -84,12 +105,21 @@ mod tests {
     #[test]
     fn a_horizontal_circle_covers_a_third_of_the_sphere() {
         let mut cov = Coverage::default();
-        for k in 0..360 {
-            let a = f64::from(k).to_radians();
-            cov.add(&Vector3::new(a.cos(), a.sin(), 0.01));
+        let centre = Vector3::new(0.3, -0.2, 0.1);
+        for k in 0..3600 {
+            let a = (f64::from(k) / 10.0).to_radians();
+            cov.add(&(centre + Vector3::new(a.cos(), a.sin(), 0.01)));
         }
-        // four side faces, upper quadrants only
-        assert_eq!(cov.fraction(), 8.0 / 24.0);
+        // judged around the right centre: four side faces, upper quadrants
+        assert_eq!(cov.fraction(|p| p - centre), 8.0 / 24.0);
+        // repeated points cost no memory
+        let n = cov.points();
+        for k in 0..3600 {
+            let a = (f64::from(k) / 10.0).to_radians();
+            cov.add(&(centre + Vector3::new(a.cos(), a.sin(), 0.01)));
+        }
+        assert_eq!(cov.points(), n);
+        assert!(n < 200, "{n}");
         assert_eq!(bin_of(&Vector3::zeros()), None);
     }
 }

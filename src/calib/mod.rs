@@ -19,7 +19,6 @@ pub mod rls;
 
 use crate::time::Timestamp;
 use coverage::Coverage;
-use ellipsoid::Invalid;
 pub use model::Calibration;
 use nalgebra::Vector3;
 use rls::{PaperRls, RlsSettings};
@@ -101,6 +100,8 @@ pub struct Calibrator {
     rls: PaperRls,
     current: Option<Calibration>,
     coverage: Coverage,
+    /// Coverage judged with the current calibration at the last tick.
+    coverage_fraction: f64,
     /// Exponentially weighted mean of (|B|/field - 1)².
     misfit_sq: Option<f64>,
     /// One calibration per second of sample time, oldest first.
@@ -109,6 +110,11 @@ pub struct Calibrator {
     status: MagStatus,
     counters: CalCounters,
 }
+
+/// No calibration is published before the samples have reached this many
+/// distinct cells of raw space: nine unknowns need nine different points.
+/// Until then the estimate is the prior, and no heading is sent.
+pub const MIN_POINTS: usize = 9;
 
 /// Weight of the newest sample in the misfit average (about 100 samples).
 const MISFIT_WEIGHT: f64 = 0.01;
@@ -121,6 +127,7 @@ impl Calibrator {
             cfg,
             current: None,
             coverage: Coverage::default(),
+            coverage_fraction: 0.0,
             misfit_sq: None,
             history: VecDeque::new(),
             change_deg: None,
@@ -144,21 +151,22 @@ impl Calibrator {
                 .filter(|v| v.iter().all(|x| x.is_finite()));
         }
         let scale = *self.scale.get_or_insert(raw.norm());
-        self.rls.update(&(raw / scale));
+        let h = raw / scale;
+        self.rls.update(&h);
+        self.coverage.add(&h);
         self.counters.learned += 1;
-        match self
-            .rls
-            .quadric()
-            .to_calibration(scale, self.cfg.field_strength)
-        {
-            Ok(c) => self.current = Some(c),
-            Err(Invalid::NotFinite | Invalid::NotEllipsoid | Invalid::Empty) => {
-                self.counters.unusable_fits += 1
+        if self.coverage.points() >= MIN_POINTS {
+            match self
+                .rls
+                .quadric()
+                .to_calibration(scale, self.cfg.field_strength)
+            {
+                Ok(c) => self.current = Some(c),
+                Err(_) => self.counters.unusable_fits += 1,
             }
         }
         let body = self.current.map(|c| c.apply(raw));
         if let Some(b) = body {
-            self.coverage.add(&b);
             let r = b.norm() / self.cfg.field_strength - 1.0;
             let m = self.misfit_sq.get_or_insert(r * r);
             *m += MISFIT_WEIGHT * (r * r - *m);
@@ -181,6 +189,8 @@ impl Calibrator {
             }
         }
         self.history.push_back((time, cur));
+        let scale = self.scale.unwrap_or(1.0);
+        self.coverage_fraction = self.coverage.fraction(|h| cur.apply(&(h * scale)));
         let window = self.cfg.stability_window_s;
         while self.history.len() > 2 && time.secs_since(self.history[1].0) >= window {
             self.history.pop_front();
@@ -229,7 +239,7 @@ impl Calibrator {
 
     pub fn quality(&self) -> Quality {
         Quality {
-            coverage: self.coverage.fraction(),
+            coverage: self.coverage_fraction,
             residual_pct: self.misfit_sq.map(|m| 100.0 * m.sqrt()),
             change_deg: self.change_deg,
         }

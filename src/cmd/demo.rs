@@ -93,22 +93,24 @@ fn header(sc: &Scenario, speed: f64) {
 }
 
 fn row(label: &str, s: ErrorStats) {
-    println!("  {label:<44} {:>7.2} {:>7.2}", s.max, s.rms);
+    println!("  {label:<52} {:>7.2} {:>7.2}", s.max, s.rms);
 }
 
 fn summary(sc: &Scenario, r: &RunResult) {
     let track = r.track();
     let last40 = sc.duration_s - 40.0;
     println!();
-    println!("Heading error, degrees                            max     RMS");
+    println!("{:<54} {:>7} {:>7}", "Heading error, degrees", "max", "RMS");
     let raw = headingd::calib::Calibration::identity();
     row(
         "uncompensated (raw counts)",
         stats_after(&errors_with(&r.sim, &raw), 0.0, 180.0),
     );
+    let with_heading: Vec<_> = track.iter().filter(|(_, e)| e.is_some()).copied().collect();
+    let first = with_heading.first().map_or(f64::NAN, |p| p.0);
     row(
-        "online, as served, whole run",
-        stats_after(&track, 0.0, 180.0),
+        &format!("online, as served, from t = {first:.1} s (first heading)"),
+        stats_after(&with_heading, 0.0, 180.0),
     );
     row(
         "online, as served, last 40 s",
@@ -147,7 +149,12 @@ fn summary(sc: &Scenario, r: &RunResult) {
         // daemon units are mGs per count; the paper's M is mGs per mGs
         let m = c.m * sc.counts_per_unit;
         let h0 = c.h0 / sc.counts_per_unit;
-        let m_true = sc.m_inv.try_inverse().unwrap_or_else(Matrix3::identity);
+        // (+ 0.0 turns -0 into 0 for printing)
+        let m_true = sc
+            .m_inv
+            .try_inverse()
+            .unwrap_or_else(Matrix3::identity)
+            .map(|v| v + 0.0);
         println!();
         println!("Table 2: estimated (paper units: M dimensionless, H0 mGs) vs true");
         for i in 0..3 {

@@ -22,6 +22,7 @@ pub struct Config {
     pub rate_hz: f64,
     pub socket: PathBuf,
     pub client_queue: usize,
+    pub client_timeout: std::time::Duration,
     pub core: CoreConfig,
 }
 

@@ -56,6 +56,8 @@ pub struct RawOutput {
     pub socket: PathBuf,
     /// Records buffered for each client before a slow one starts skipping.
     pub client_queue: usize,
+    /// A client whose socket stays full this long is dropped, seconds.
+    pub client_timeout_s: f64,
 }
 
 impl Default for RawOutput {
@@ -63,6 +65,7 @@ impl Default for RawOutput {
         RawOutput {
             socket: PathBuf::from("/run/headingd/headingd.sock"),
             client_queue: 1024,
+            client_timeout_s: 5.0,
         }
     }
 }

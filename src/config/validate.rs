@@ -59,6 +59,12 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         "between 16 and 1048576",
         o.client_queue,
     );
+    p.check(
+        o.client_timeout_s.is_finite() && (0.1..=3600.0).contains(&o.client_timeout_s),
+        "output.client_timeout_s",
+        "between 0.1 and 3600",
+        o.client_timeout_s,
+    );
     let h = &raw.heading;
     p.check(
         h.declination_deg.is_finite() && h.declination_deg.abs() <= 180.0,
@@ -102,6 +108,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         rate_hz: d.rate_hz,
         socket: o.socket.clone(),
         client_queue: o.client_queue,
+        client_timeout: std::time::Duration::from_secs_f64(o.client_timeout_s),
         core: CoreConfig {
             device: Arc::from(d.path.display().to_string()),
             scales: Scales {

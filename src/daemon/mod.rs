@@ -50,6 +50,7 @@ impl DaemonHandle {
             tx.clone(),
             stop_rx,
             stats.clone(),
+            cfg.client_timeout,
         ));
         let stop_serial = Arc::new(AtomicBool::new(false));
         let serial = {

@@ -3,7 +3,7 @@
 //! Each client first gets `VERSION`, then every line from the broadcast
 //! channel. Input from clients is read and ignored (gpsd clients send
 //! `?WATCH=...`; the stream flows without it). A client that lags skips
-//! records; one whose socket stays full for `WRITE_TIMEOUT` is dropped.
+//! records; one whose socket stays full for the configured timeout is dropped.
 
 use super::stats::Stats;
 use super::Line;
@@ -16,8 +16,6 @@ use std::time::Duration;
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::{UnixListener, UnixStream};
 use tokio::sync::{broadcast, watch};
-
-const WRITE_TIMEOUT: Duration = Duration::from_secs(5);
 
 /// Binds the socket: a stale file left by a crash is replaced, a socket some
 /// other process still serves is refused. Mode 0660.
@@ -48,6 +46,7 @@ pub async fn accept_loop(
     tx: broadcast::Sender<Line>,
     mut stop: watch::Receiver<bool>,
     stats: Arc<Stats>,
+    write_timeout: Duration,
 ) {
     let mut clients = tokio::task::JoinSet::new();
     loop {
@@ -58,7 +57,7 @@ pub async fn accept_loop(
                     // subscribe before VERSION is written: nothing after the
                     // connect is missed
                     let rx = tx.subscribe();
-                    clients.spawn(client(stream, rx, stop.clone(), stats.clone()));
+                    clients.spawn(client(stream, rx, stop.clone(), stats.clone(), write_timeout));
                 }
                 Err(e) => {
                     tracing::warn!(error = %e, "accept failed");
@@ -76,20 +75,21 @@ async fn client(
     mut rx: broadcast::Receiver<Line>,
     mut stop: watch::Receiver<bool>,
     stats: Arc<Stats>,
+    write_timeout: Duration,
 ) {
     Stats::add(&stats.clients, 1);
     Stats::add(&stats.clients_total, 1);
     let (mut rd, mut wr) = stream.into_split();
     let mut scratch = [0u8; 512];
     let mut ok = matches!(
-        tokio::time::timeout(WRITE_TIMEOUT, wr.write_all(Version::json_line().as_bytes())).await,
+        tokio::time::timeout(write_timeout, wr.write_all(Version::json_line().as_bytes())).await,
         Ok(Ok(()))
     );
     while ok {
         tokio::select! {
             _ = stop.changed() => break,
             r = rx.recv() => match r {
-                Ok(line) => match tokio::time::timeout(WRITE_TIMEOUT, wr.write_all(&line)).await {
+                Ok(line) => match tokio::time::timeout(write_timeout, wr.write_all(&line)).await {
                     Ok(Ok(())) => {}
                     Ok(Err(_)) => ok = false,
                     Err(_) => {
