@@ -1,6 +1,7 @@
 //! `headingd sim`: the simulated module's byte stream, to a pty or a file.
 
 use headingd::protocol::witmotion::Scales;
+use headingd::scenario_run::encode_cycles;
 use headingd::sim::link::{write_paced, PtyLink};
 use headingd::sim::{generate, scenario, stream, Scenario};
 use std::io::Write;
@@ -45,15 +46,7 @@ pub fn run(a: Args) -> Result<(), String> {
     let mut sc = Scenario::by_name(&a.scenario).ok_or("unknown scenario")?;
     sc.send_time = !a.no_time;
     let samples = generate(&sc, a.seed);
-    let scales = Scales::default();
-    let cycles: Vec<(f64, Vec<u8>)> = samples
-        .iter()
-        .map(|s| {
-            let mut b = Vec::with_capacity(64);
-            stream::encode_sample(s, sc.send_time, &scales, &mut b);
-            (s.t_s, b)
-        })
-        .collect();
+    let cycles = encode_cycles(&sc, &samples, &Scales::default());
     if let Some(path) = &a.truth {
         let text: String = samples.iter().map(stream::truth_line).collect();
         std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))?;
