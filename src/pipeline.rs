@@ -96,6 +96,14 @@ impl Pipeline {
         self.drain_samples(out);
     }
 
+    /// Forgets a cycle still waiting for packets (the device went silent or
+    /// was reopened), so no sample mixes packets from before and after a
+    /// gap. The calibration is kept.
+    pub fn discard_partial(&mut self) {
+        self.assembler.finish(&mut self.samples);
+        self.samples.clear();
+    }
+
     fn drain_samples(&mut self, out: &mut Vec<Record>) {
         let mut samples = std::mem::take(&mut self.samples);
         for s in samples.drain(..) {

@@ -94,6 +94,7 @@ pub fn scenario_config(sc: &Scenario, device: &Path, dir: &Path) -> Config {
         client_queue: 4096,
         client_timeout: Duration::from_secs(5),
         core,
+        service: crate::config::ServiceConfig::for_rate(sc.rate_hz),
     }
 }
 

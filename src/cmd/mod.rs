@@ -1,5 +1,6 @@
 //! Subcommands and their flags (the public command-line interface).
 
+mod check_config;
 mod demo;
 mod replay;
 mod run;
@@ -33,6 +34,8 @@ pub enum Command {
     Watch(watch::Args),
     /// Run a recorded byte stream through the pipeline; NDJSON to stdout.
     Replay(replay::Args),
+    /// Check a configuration file as `run` would, touching nothing else.
+    CheckConfig(check_config::Args),
 }
 
 impl Cli {
@@ -52,6 +55,7 @@ pub fn dispatch(cli: Cli) -> Result<(), String> {
         Command::Demo(a) => demo::run(a),
         Command::Watch(a) => watch::run(a),
         Command::Replay(a) => replay::run(a),
+        Command::CheckConfig(a) => check_config::run(a),
     }
 }
 

@@ -20,16 +20,16 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<(), String> {
-    let cfg = config::load(
-        a.config.config.as_deref(),
-        &Overrides {
-            device: a.device,
-            baud: a.baud,
-            socket: a.socket,
-        },
-    )
-    .map_err(|e| e.to_string())?;
+    let overrides = Overrides {
+        device: a.device,
+        baud: a.baud,
+        socket: a.socket,
+    };
+    let file = a.config.config;
+    // Refused before the device is touched; SIGHUP reads the same way.
+    let cfg = config::load(file.as_deref(), &overrides).map_err(|e| e.to_string())?;
+    let reload = move || config::load(file.as_deref(), &overrides);
     super::runtime()?
-        .block_on(headingd::daemon::run_until_signal(cfg))
+        .block_on(headingd::daemon::run_until_signal(cfg, reload))
         .map_err(|e| e.to_string())
 }

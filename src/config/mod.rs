@@ -4,6 +4,7 @@
 //! Without `--config` the daemon reads `/etc/headingd/headingd.toml` if it
 //! exists, else the built-in defaults. Command-line flags override the file.
 
+pub mod locate;
 pub mod raw;
 pub mod validate;
 
@@ -24,6 +25,37 @@ pub struct Config {
     pub client_queue: usize,
     pub client_timeout: std::time::Duration,
     pub core: CoreConfig,
+    pub service: ServiceConfig,
+}
+
+/// How the daemon watches the device and serves clients (issue #4).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ServiceConfig {
+    /// No sample for this long after the last one (or the open): `stale`.
+    pub stale_after: std::time::Duration,
+    /// Clients served at once; the next is refused.
+    pub max_clients: usize,
+    /// Kernel send buffer of each client socket, bytes.
+    pub client_buffer_bytes: usize,
+    /// Group id given to the socket file; `None` = the daemon's own.
+    pub socket_gid: Option<u32>,
+}
+
+impl ServiceConfig {
+    /// The defaults for a module sending at `rate_hz`.
+    pub fn for_rate(rate_hz: f64) -> ServiceConfig {
+        ServiceConfig {
+            stale_after: stale_after(rate_hz, 0.25),
+            max_clients: 64,
+            client_buffer_bytes: 65536,
+            socket_gid: None,
+        }
+    }
+}
+
+/// Two output periods plus `margin_s`.
+pub fn stale_after(rate_hz: f64, margin_s: f64) -> std::time::Duration {
+    std::time::Duration::from_secs_f64(2.0 / rate_hz + margin_s)
 }
 
 /// Why a configuration was refused; the text names the file and key.
@@ -63,9 +95,26 @@ pub fn read_raw(path: Option<&Path>) -> Result<RawConfig, ConfigError> {
     parse(&text, &path.display().to_string())
 }
 
-/// Reads, applies flags, validates.
+/// The file given, else the default path if present: `(origin, text)`.
+pub fn read_source(path: Option<&Path>) -> Result<Option<(String, String)>, ConfigError> {
+    let path = match path {
+        Some(p) => p.to_path_buf(),
+        None if Path::new(DEFAULT_PATH).exists() => PathBuf::from(DEFAULT_PATH),
+        None => return Ok(None),
+    };
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| ConfigError(format!("{}: cannot read: {e}", path.display())))?;
+    Ok(Some((path.display().to_string(), text)))
+}
+
+/// Reads, applies flags, validates; range errors name the file and line.
+/// `run`, `check-config` and SIGHUP all come through here.
 pub fn load(path: Option<&Path>, overrides: &Overrides) -> Result<Config, ConfigError> {
-    let mut raw = read_raw(path)?;
+    let source = read_source(path)?;
+    let mut raw = match &source {
+        Some((origin, text)) => parse(text, origin)?,
+        None => RawConfig::default(),
+    };
     if let Some(d) = &overrides.device {
         raw.device.path = d.clone();
     }
@@ -75,5 +124,8 @@ pub fn load(path: Option<&Path>, overrides: &Overrides) -> Result<Config, Config
     if let Some(s) = &overrides.socket {
         raw.output.socket = s.clone();
     }
-    validate::validate(&raw)
+    validate::validate(&raw).map_err(|e| match &source {
+        Some((origin, text)) => locate::annotate(&e, text, origin),
+        None => e,
+    })
 }

@@ -34,6 +34,8 @@ pub struct RawDevice {
     pub accel_range_g: f64,
     /// Gyroscope full scale, °/s (module register 0x20).
     pub gyro_range_dps: f64,
+    /// Silence beyond two output periods before the device counts as stale, seconds.
+    pub stale_margin_s: f64,
 }
 
 impl Default for RawDevice {
@@ -45,6 +47,7 @@ impl Default for RawDevice {
             rate_hz: 10.0,
             accel_range_g: 16.0,
             gyro_range_dps: 2000.0,
+            stale_margin_s: 0.25,
         }
     }
 }
@@ -58,6 +61,12 @@ pub struct RawOutput {
     pub client_queue: usize,
     /// A client whose socket stays full this long is dropped, seconds.
     pub client_timeout_s: f64,
+    /// Clients served at once; the next is refused with an ERROR line.
+    pub max_clients: usize,
+    /// Kernel send buffer of each client socket, bytes.
+    pub client_buffer_bytes: usize,
+    /// Group owning the socket file (mode 0660); absent = the daemon's own.
+    pub socket_group: Option<String>,
 }
 
 impl Default for RawOutput {
@@ -66,6 +75,9 @@ impl Default for RawOutput {
             socket: PathBuf::from("/run/headingd/headingd.sock"),
             client_queue: 1024,
             client_timeout_s: 5.0,
+            max_clients: 64,
+            client_buffer_bytes: 65536,
+            socket_group: None,
         }
     }
 }

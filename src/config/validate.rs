@@ -46,6 +46,12 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
     );
     p.positive("device.accel_range_g", d.accel_range_g);
     p.positive("device.gyro_range_dps", d.gyro_range_dps);
+    p.check(
+        d.stale_margin_s.is_finite() && (0.0..=60.0).contains(&d.stale_margin_s),
+        "device.stale_margin_s",
+        "between 0 and 60",
+        d.stale_margin_s,
+    );
     let o = &raw.output;
     p.check(
         !o.socket.as_os_str().is_empty(),
@@ -65,6 +71,26 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         "between 0.1 and 3600",
         o.client_timeout_s,
     );
+    p.check(
+        (1..=4096).contains(&o.max_clients),
+        "output.max_clients",
+        "between 1 and 4096",
+        o.max_clients,
+    );
+    p.check(
+        (4096..=16 << 20).contains(&o.client_buffer_bytes),
+        "output.client_buffer_bytes",
+        "between 4096 and 16777216",
+        o.client_buffer_bytes,
+    );
+    let socket_gid = match &o.socket_group {
+        None => None,
+        Some(g) => {
+            let gid = crate::daemon::server::group_id(g);
+            p.check(gid.is_some(), "output.socket_group", "an existing group", g);
+            gid
+        }
+    };
     let h = &raw.heading;
     p.check(
         h.declination_deg.is_finite() && h.declination_deg.abs() <= 180.0,
@@ -129,6 +155,12 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
                 stability_window_s: m.stability_window_s,
             },
             declination_deg: h.declination_deg,
+        },
+        service: crate::config::ServiceConfig {
+            stale_after: crate::config::stale_after(d.rate_hz, d.stale_margin_s),
+            max_clients: o.max_clients,
+            client_buffer_bytes: o.client_buffer_bytes,
+            socket_gid,
         },
     })
 }

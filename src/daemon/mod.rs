@@ -3,23 +3,31 @@
 //!
 //! ```text
 //!  serial thread: open ─► read ─► Timestamp::now() ─► Pipeline ─► JSON lines ─┐
-//!                                                                            ▼
+//!    (device state ─► STATUS lines, systemd STATUS=/WATCHDOG=1)              ▼
 //!  tokio: accept ─► one task per client ◄── broadcast (bounded, lagging clients skip)
 //! ```
 //! The sensor path never waits for a client: `broadcast::send` does not block,
 //! a client that falls behind skips records (counted), and one whose socket
 //! stays full past a timeout is dropped.
+//!
+//! Shutdown is ordered: stop reading (the serial thread finishes its last
+//! read and hands back the core, where the calibration is saved) → close the
+//! clients → remove the socket file.
 
+pub mod device;
+pub mod notify;
 pub mod serial;
 pub mod server;
 pub mod stats;
 
-use crate::config::Config;
+use crate::config::{Config, ConfigError};
 use crate::pipeline::Pipeline;
+use crate::report::{DeviceState, Status};
+use serial::{Control, Outputs};
+use server::ClientSettings;
 use stats::Stats;
 use std::io;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::{mpsc, Arc};
 use tokio::sync::{broadcast, watch};
 
 /// One encoded NDJSON line, shared by every client.
@@ -28,12 +36,15 @@ pub type Line = Arc<[u8]>;
 /// A running daemon. Dropping it without [`DaemonHandle::shutdown`] leaves
 /// the tasks to die with the runtime.
 pub struct DaemonHandle {
-    stop_serial: Arc<AtomicBool>,
-    serial: Option<std::thread::JoinHandle<()>>,
+    control: mpsc::Sender<Control>,
+    serial: Option<std::thread::JoinHandle<Pipeline>>,
     stop_server: watch::Sender<bool>,
     server: tokio::task::JoinHandle<()>,
+    settings: watch::Sender<ClientSettings>,
+    status: watch::Receiver<Line>,
     pub stats: Arc<Stats>,
-    socket: std::path::PathBuf,
+    cfg: Config,
+    socket_id: server::SocketId,
 }
 
 impl DaemonHandle {
@@ -41,60 +52,127 @@ impl DaemonHandle {
     /// starts the serial reader and the accept loop. Must be called inside
     /// a tokio runtime.
     pub fn start(cfg: Config) -> io::Result<DaemonHandle> {
-        let listener = server::bind(&cfg.socket)?;
+        let (listener, socket_id) = server::bind(&cfg.socket, cfg.service.socket_gid)?;
         let stats = Arc::new(Stats::default());
         let (tx, _) = broadcast::channel::<Line>(cfg.client_queue);
+        let first = {
+            let mut b = Vec::new();
+            Status::new(
+                cfg.core.device.clone(),
+                crate::time::Timestamp::now(),
+                DeviceState::Opening,
+            )
+            .write_json(&mut b);
+            Line::from(b.as_slice())
+        };
+        let (status_tx, status_rx) = watch::channel(first);
         let (stop_server, stop_rx) = watch::channel(false);
+        let (settings, settings_rx) = watch::channel(ClientSettings::of(&cfg));
         let server = tokio::spawn(server::accept_loop(
             listener,
             tx.clone(),
+            status_rx.clone(),
             stop_rx,
             stats.clone(),
-            cfg.client_timeout,
+            settings_rx,
         ));
-        let stop_serial = Arc::new(AtomicBool::new(false));
+        let (control, control_rx) = mpsc::channel();
         let serial = {
-            let stop = stop_serial.clone();
-            let stats = stats.clone();
+            let out = Outputs {
+                lines: tx,
+                status: status_tx,
+                stats: stats.clone(),
+            };
             let pipeline = Pipeline::new(cfg.core.clone());
             let cfg = cfg.clone();
+            let notifier = notify::Notifier::from_env();
             std::thread::Builder::new()
                 .name("serial".into())
-                .spawn(move || serial::run(&cfg, pipeline, &tx, &stop, &stats))?
+                .spawn(move || serial::run(cfg, pipeline, &out, &control_rx, notifier))?
         };
         tracing::info!(socket = %cfg.socket.display(), device = %cfg.device_path.display(), "headingd serving");
         Ok(DaemonHandle {
-            stop_serial,
+            control,
             serial: Some(serial),
             stop_server,
             server,
+            settings,
+            status: status_rx,
             stats,
-            socket: cfg.socket,
+            cfg,
+            socket_id,
         })
     }
 
-    /// Stops reading, closes every client, removes the socket file.
-    pub async fn shutdown(mut self) {
-        self.stop_serial.store(true, Ordering::Relaxed);
-        if let Some(h) = self.serial.take() {
-            let _ = tokio::task::spawn_blocking(move || h.join()).await;
+    /// The newest STATUS line (what a client connecting now is sent).
+    pub fn status(&self) -> Line {
+        self.status.borrow().clone()
+    }
+
+    /// Applies a new configuration without dropping clients: the device is
+    /// closed and opened again with the new settings; client limits apply to
+    /// new clients. The socket stays where it is (a new `output.socket` or
+    /// `output.socket_group` needs a restart).
+    pub fn reload(&mut self, mut cfg: Config) {
+        if cfg.socket != self.cfg.socket || cfg.service.socket_gid != self.cfg.service.socket_gid {
+            tracing::warn!(socket = %self.cfg.socket.display(), "output.socket and output.socket_group take effect at the next start");
+            cfg.socket = self.cfg.socket.clone();
+            cfg.service.socket_gid = self.cfg.service.socket_gid;
         }
+        self.settings.send_replace(ClientSettings::of(&cfg));
+        let _ = self.control.send(Control::Reload(Box::new(cfg.clone())));
+        self.cfg = cfg;
+    }
+
+    /// Stops reading, closes every client, removes the socket file. Returns
+    /// the core as the serial thread left it (with its calibration).
+    pub async fn shutdown(mut self) -> Option<Pipeline> {
+        let _ = self.control.send(Control::Stop);
+        let pipeline = match self.serial.take() {
+            Some(h) => tokio::task::spawn_blocking(move || h.join().ok())
+                .await
+                .ok()
+                .flatten(),
+            None => None,
+        };
         let _ = self.stop_server.send(true);
         let _ = (&mut self.server).await;
-        let _ = std::fs::remove_file(&self.socket);
+        self.socket_id.remove_if_ours(&self.cfg.socket);
         tracing::info!("headingd stopped");
+        pipeline
     }
 }
 
-/// `headingd run`: serve until SIGINT or SIGTERM.
-pub async fn run_until_signal(cfg: Config) -> io::Result<()> {
-    let handle = DaemonHandle::start(cfg)?;
-    let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())?;
-    tokio::select! {
-        _ = tokio::signal::ctrl_c() => {}
-        _ = term.recv() => {}
+/// `headingd run`: serve until SIGINT or SIGTERM; on SIGHUP call `reload`
+/// for a fresh configuration and apply it (a bad one is logged and the
+/// running one kept).
+pub async fn run_until_signal(
+    cfg: Config,
+    reload: impl Fn() -> Result<Config, ConfigError>,
+) -> io::Result<()> {
+    use tokio::signal::unix::{signal, SignalKind};
+    // Handlers first, so a signal that arrives while starting is not lost.
+    let mut term = signal(SignalKind::terminate())?;
+    let mut int = signal(SignalKind::interrupt())?;
+    let mut hup = signal(SignalKind::hangup())?;
+    let mut handle = DaemonHandle::start(cfg)?;
+    let notifier = notify::Notifier::from_env();
+    notifier.ready("serving; device opening");
+    loop {
+        tokio::select! {
+            _ = int.recv() => break,
+            _ = term.recv() => break,
+            _ = hup.recv() => match reload() {
+                Ok(c) => {
+                    tracing::info!("SIGHUP: configuration read");
+                    handle.reload(c);
+                }
+                Err(e) => tracing::error!(error = %e, "SIGHUP: configuration refused; keeping the running one"),
+            },
+        }
     }
     tracing::info!("signal received, shutting down");
+    notifier.stopping();
     handle.shutdown().await;
     Ok(())
 }

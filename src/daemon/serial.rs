@@ -1,114 +1,294 @@
 //! The serial reader: the one place bytes enter and the host clock is read.
 //!
-//! Opens the configured path (8N1, no flow control, exclusive), reads with a
-//! short timeout (a timeout means "no data", and is when the stop flag is
-//! checked), stamps each read with the host time, runs the pure core and
-//! hands the encoded lines to the broadcast channel, which never blocks.
-//! A read error or end of file closes the port and reopens it by path after
-//! a pause; the core, and with it the calibration, is kept.
+//! Opens the configured path (8N1, no flow control, exclusive: TIOCEXCL and
+//! an exclusive lock), reads with a short timeout (a timeout means "no
+//! data": it is when control messages and staleness are looked at), stamps
+//! each read with the host time, runs the pure core and hands the encoded
+//! lines to the broadcast channel, which never blocks.
+//!
+//! End of file, a hang-up or any read error closes the port; the path is
+//! opened again with backoff ([`super::device::Backoff`]), by path, so a udev
+//! symlink now pointing at another `/dev/ttyUSBn` is followed. The core, and
+//! with it the calibration, is kept. Every change of device state goes to
+//! clients as a `STATUS` record and to systemd as `STATUS=`.
 
+use super::device::{self, Backoff, Complaints, Tracker};
+use super::notify::Notifier;
 use super::stats::Stats;
 use super::Line;
 use crate::config::Config;
 use crate::pipeline::Pipeline;
+use crate::report::{DeviceState, Status};
 use crate::time::Timestamp;
-use serialport::{DataBits, FlowControl, Parity, StopBits, TTYPort};
+use serialport::{DataBits, FlowControl, Parity, SerialPort, StopBits, TTYPort};
 use std::io::{self, Read};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
-use tokio::sync::broadcast;
+use tokio::sync::{broadcast, watch};
 
-/// How long one read waits for data before the stop flag is looked at.
-const READ_TIMEOUT: Duration = Duration::from_millis(100);
-/// Pause before reopening a device that failed.
-const REOPEN_DELAY: Duration = Duration::from_secs(1);
+/// Longest a read waits for data before control messages are looked at.
+const READ_TIMEOUT_MAX: Duration = Duration::from_millis(100);
 
-pub fn open(cfg: &Config) -> serialport::Result<TTYPort> {
+/// What the daemon tells the serial thread.
+#[derive(Debug)]
+pub enum Control {
+    /// Finish the current read and return.
+    Stop,
+    /// Close the port and open it again with this configuration.
+    Reload(Box<Config>),
+}
+
+/// Where the serial thread's output goes.
+pub struct Outputs {
+    /// Every record and status line, to every client.
+    pub lines: broadcast::Sender<Line>,
+    /// The newest status line, for clients that connect later.
+    pub status: watch::Sender<Line>,
+    pub stats: Arc<Stats>,
+}
+
+pub fn open(cfg: &Config, read_timeout: Duration) -> serialport::Result<TTYPort> {
     let path = cfg.device_path.to_string_lossy();
+    // serialport opens exclusively by default (TIOCEXCL + flock); say so.
     let mut port = serialport::new(path, cfg.baud)
         .data_bits(DataBits::Eight)
         .parity(Parity::None)
         .stop_bits(StopBits::One)
         .flow_control(FlowControl::None)
-        .timeout(READ_TIMEOUT)
+        .timeout(read_timeout)
         .open_native()?;
     port.set_exclusive(true)?;
     Ok(port)
 }
 
+/// The device loop; returns the core (with its calibration) on `Stop`.
 pub fn run(
-    cfg: &Config,
-    mut pipeline: Pipeline,
-    tx: &broadcast::Sender<Line>,
-    stop: &AtomicBool,
-    stats: &Stats,
-) {
-    let mut last_complaint: Option<Instant> = None;
-    while !stop.load(Ordering::Relaxed) {
-        match open(cfg) {
-            Ok(port) => {
-                Stats::add(&stats.opens, 1);
-                last_complaint = None;
-                tracing::info!(device = %cfg.device_path.display(), baud = cfg.baud, "device open");
-                match read_until_error(port, &mut pipeline, tx, stop, stats) {
-                    Ok(()) => break,
-                    Err(e) => {
-                        tracing::warn!(device = %cfg.device_path.display(), error = %e, "device lost; reopening")
-                    }
-                }
-            }
+    cfg: Config,
+    pipeline: Pipeline,
+    out: &Outputs,
+    control: &mpsc::Receiver<Control>,
+    notifier: Notifier,
+) -> Pipeline {
+    let mut r = Reader {
+        tracker: Tracker::new(cfg.service.stale_after),
+        cfg,
+        pipeline,
+        out,
+        notifier,
+        status_error: None,
+        opens: 0,
+        backoff: Backoff::default(),
+        complaints: Complaints::default(),
+    };
+    r.announce();
+    loop {
+        let end = match open(&r.cfg, r.read_timeout()) {
+            Ok(port) => r.serve(port, control),
             Err(e) => {
-                // say it once a minute, not once a second
-                if last_complaint.is_none_or(|t| t.elapsed() >= Duration::from_secs(60)) {
-                    tracing::warn!(device = %cfg.device_path.display(), error = %e, "cannot open device; retrying");
-                    last_complaint = Some(Instant::now());
-                }
+                r.open_failed(&e);
+                None
             }
-        }
-        let until = Instant::now() + REOPEN_DELAY;
-        while Instant::now() < until && !stop.load(Ordering::Relaxed) {
-            std::thread::sleep(READ_TIMEOUT);
+        };
+        let end = match end {
+            Some(end) => Some(end),
+            None => match control.recv_timeout(r.backoff.next_delay()) {
+                Ok(c) => Some(c),
+                Err(mpsc::RecvTimeoutError::Timeout) => None,
+                Err(mpsc::RecvTimeoutError::Disconnected) => Some(Control::Stop),
+            },
+        };
+        // waiting for the device is legitimate: the watchdog is fed
+        r.feed_watchdog(Instant::now());
+        match end {
+            Some(Control::Stop) => break,
+            Some(Control::Reload(c)) => r.reload(*c),
+            None => {}
         }
     }
+    // Calibration persistence (issue #3) hooks in here: the port is closed,
+    // no more samples will come, clients are still connected.
+    r.pipeline
 }
 
-/// Reads until `stop` (returns Ok) or a device error (returns it).
-fn read_until_error(
-    mut port: TTYPort,
-    pipeline: &mut Pipeline,
-    tx: &broadcast::Sender<Line>,
-    stop: &AtomicBool,
-    stats: &Stats,
-) -> io::Result<()> {
-    let mut buf = [0u8; 4096];
-    let mut records = Vec::new();
-    let mut line = Vec::with_capacity(1024);
-    while !stop.load(Ordering::Relaxed) {
-        let n = match port.read(&mut buf) {
-            Ok(0) => return Err(io::Error::new(io::ErrorKind::UnexpectedEof, "end of file")),
-            Ok(n) => n,
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    io::ErrorKind::TimedOut
-                        | io::ErrorKind::Interrupted
-                        | io::ErrorKind::WouldBlock
-                ) =>
-            {
-                continue
-            }
-            Err(e) => return Err(e),
-        };
-        let now = Timestamp::now();
-        Stats::add(&stats.bytes_read, n as u64);
-        pipeline.push(&buf[..n], now, &mut records);
-        for r in records.drain(..) {
-            line.clear();
-            r.write_json(&mut line);
-            Stats::add(&stats.records, 1);
-            // no receivers is fine: nobody is listening right now
-            let _ = tx.send(Line::from(line.as_slice()));
+struct Reader<'a> {
+    cfg: Config,
+    pipeline: Pipeline,
+    out: &'a Outputs,
+    notifier: Notifier,
+    tracker: Tracker,
+    status_error: Option<String>,
+    opens: u64,
+    backoff: Backoff,
+    complaints: Complaints,
+}
+
+impl Reader<'_> {
+    fn read_timeout(&self) -> Duration {
+        (self.tracker.stale_after() / 4).clamp(Duration::from_millis(10), READ_TIMEOUT_MAX)
+    }
+
+    /// Sends the current state to clients, the log and systemd.
+    fn announce(&mut self) {
+        let mut s = Status::new(
+            self.cfg.core.device.clone(),
+            Timestamp::now(),
+            self.tracker.state(),
+        );
+        s.error = self.status_error.clone();
+        s.opens = self.opens;
+        let mut buf = Vec::with_capacity(160);
+        s.write_json(&mut buf);
+        let line = Line::from(buf.as_slice());
+        self.out.status.send_replace(line.clone());
+        let _ = self.out.lines.send(line);
+        Stats::add(&self.out.stats.status_changes, 1);
+        tracing::info!(
+            device = %self.cfg.device_path.display(),
+            state = s.state.name(),
+            error = s.error.as_deref().unwrap_or(""),
+            "device state"
+        );
+        let text = self.status_text();
+        self.notifier.status_now(&text);
+    }
+
+    /// Called once per loop turn: the loop made progress or is waiting on
+    /// purpose. A hung loop stops calling this and systemd restarts us.
+    fn feed_watchdog(&mut self, now: Instant) {
+        if self.notifier.due(now) {
+            let text = self.status_text();
+            self.notifier.progress(now, &text);
         }
     }
-    Ok(())
+
+    fn set_error(&mut self, e: Option<String>) -> bool {
+        let changed = self.status_error != e;
+        self.status_error = e;
+        changed
+    }
+
+    fn status_text(&self) -> String {
+        let clients = *self.out.stats.clients.borrow();
+        format!(
+            "device {} {}; calibration {}; {} client{}",
+            self.tracker.state().name(),
+            self.cfg.device_path.display(),
+            match self.pipeline.calibrator().status() {
+                crate::calib::MagStatus::Normal => "N (calibrated)",
+                crate::calib::MagStatus::Calibrating => "C (calibrating)",
+            },
+            clients,
+            if clients == 1 { "" } else { "s" }
+        )
+    }
+
+    fn open_failed(&mut self, e: &serialport::Error) {
+        let text = device::open_failure_text(e);
+        let changed = match device::open_failure_state(e) {
+            DeviceState::Absent => self.tracker.absent(),
+            _ => self.tracker.opening(),
+        };
+        if self.set_error(Some(text.clone())) | changed {
+            self.announce();
+        }
+        if self.complaints.should_log(&text, Instant::now()) {
+            tracing::warn!(device = %self.cfg.device_path.display(), error = %text, "cannot open device; retrying (repeats are logged once a minute)");
+        }
+    }
+
+    fn reload(&mut self, new: Config) {
+        if new.core != self.cfg.core {
+            tracing::info!("core settings changed; the calibration starts again");
+            self.pipeline = Pipeline::new(new.core.clone());
+        }
+        self.tracker = Tracker::new(new.service.stale_after);
+        self.cfg = new;
+        self.backoff.reset();
+        self.complaints.clear();
+        self.set_error(None);
+        self.announce();
+        tracing::info!(device = %self.cfg.device_path.display(), baud = self.cfg.baud, "configuration reloaded; reopening the device");
+    }
+
+    /// Reads an open port until it fails (`None`: reopen) or a control
+    /// message arrives.
+    fn serve(&mut self, port: TTYPort, control: &mpsc::Receiver<Control>) -> Option<Control> {
+        self.opens += 1;
+        Stats::add(&self.out.stats.opens, 1);
+        self.backoff.reset();
+        self.complaints.clear();
+        self.set_error(None);
+        self.tracker.opened(Instant::now());
+        self.announce();
+        tracing::info!(device = %self.cfg.device_path.display(), port = port.name().unwrap_or_default(), baud = self.cfg.baud, "device open");
+        let end = self.read_until_error(port, control);
+        // A cycle cut by the failure must not be completed by the next device.
+        self.pipeline.discard_partial();
+        match end {
+            Ok(c) => Some(c),
+            Err(e) => {
+                tracing::warn!(device = %self.cfg.device_path.display(), error = %e, "device lost; reopening");
+                self.tracker.opening();
+                self.set_error(Some(e.to_string()));
+                self.announce();
+                None
+            }
+        }
+    }
+
+    fn read_until_error(
+        &mut self,
+        mut port: TTYPort,
+        control: &mpsc::Receiver<Control>,
+    ) -> io::Result<Control> {
+        let mut buf = [0u8; 4096];
+        let mut records = Vec::new();
+        let mut line = Vec::with_capacity(1024);
+        loop {
+            match control.try_recv() {
+                Ok(c) => return Ok(c),
+                Err(mpsc::TryRecvError::Disconnected) => return Ok(Control::Stop),
+                Err(mpsc::TryRecvError::Empty) => {}
+            }
+            let read = port.read(&mut buf);
+            let now = Instant::now();
+            match read {
+                Ok(0) => return Err(io::Error::new(io::ErrorKind::UnexpectedEof, "end of file")),
+                Ok(n) => {
+                    let host_time = Timestamp::now();
+                    Stats::add(&self.out.stats.bytes_read, n as u64);
+                    let before = self.pipeline.counters().samples;
+                    self.pipeline.push(&buf[..n], host_time, &mut records);
+                    if self.pipeline.counters().samples > before && self.tracker.sample(now) {
+                        self.set_error(None);
+                        self.announce();
+                    }
+                    for r in records.drain(..) {
+                        line.clear();
+                        r.write_json(&mut line);
+                        Stats::add(&self.out.stats.records, 1);
+                        // no receivers is fine: nobody is listening right now
+                        let _ = self.out.lines.send(Line::from(line.as_slice()));
+                    }
+                }
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        io::ErrorKind::TimedOut
+                            | io::ErrorKind::Interrupted
+                            | io::ErrorKind::WouldBlock
+                    ) => {}
+                Err(e) => return Err(e),
+            }
+            if self.tracker.tick(now) {
+                // no old heading is presented as new: drop the cut cycle
+                self.pipeline.discard_partial();
+                let limit = self.tracker.stale_after().as_secs_f64();
+                self.set_error(Some(format!("no sample for {limit:.2} s")));
+                self.announce();
+            }
+            self.feed_watchdog(now);
+        }
+    }
 }

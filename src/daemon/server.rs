@@ -1,26 +1,98 @@
 //! The Unix socket: bind, accept, and one task per client.
 //!
-//! Each client first gets `VERSION`, then every line from the broadcast
-//! channel. Input from clients is read and ignored (gpsd clients send
-//! `?WATCH=...`; the stream flows without it). A client that lags skips
-//! records; one whose socket stays full for the configured timeout is dropped.
+//! Each client first gets `VERSION`, then the newest `STATUS`, then every
+//! line from the broadcast channel. Client input is read and ignored as long
+//! as it looks like protocol text (gpsd clients send `?WATCH=...;`); binary
+//! garbage or an endless line closes that client alone. A client that lags
+//! skips records; one whose socket stays full for the configured timeout is
+//! dropped. At most `max_clients` are served; the next gets an `ERROR` line.
+//!
+//! The socket file has mode 0660 (and the configured group) from the moment
+//! it appears at its path: it is bound under a temporary name, given its
+//! mode, then renamed into place.
 
 use super::stats::Stats;
 use super::Line;
 use crate::report::Version;
 use std::io;
-use std::os::unix::fs::PermissionsExt;
-use std::path::Path;
+use std::os::unix::fs::{MetadataExt, PermissionsExt};
+use std::os::unix::io::AsRawFd;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Duration;
-use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::io::AsyncReadExt;
+use tokio::net::unix::OwnedWriteHalf;
 use tokio::net::{UnixListener, UnixStream};
 use tokio::sync::{broadcast, watch};
 
+/// Longest input line a client may send (gpsd commands are short).
+pub const MAX_INPUT_LINE: usize = 1024;
+
+/// How clients are served; may change on SIGHUP.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClientSettings {
+    /// A client whose socket stays full this long is dropped.
+    pub write_timeout: Duration,
+    pub max_clients: usize,
+    /// SO_SNDBUF of each client socket, bytes.
+    pub buffer_bytes: usize,
+}
+
+impl ClientSettings {
+    pub fn of(cfg: &crate::config::Config) -> ClientSettings {
+        ClientSettings {
+            write_timeout: cfg.client_timeout,
+            max_clients: cfg.service.max_clients,
+            buffer_bytes: cfg.service.client_buffer_bytes,
+        }
+    }
+}
+
+/// Identity of the socket file we made, so shutdown removes only our own.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SocketId {
+    dev: u64,
+    ino: u64,
+}
+
+impl SocketId {
+    fn of(path: &Path) -> io::Result<SocketId> {
+        let m = std::fs::symlink_metadata(path)?;
+        Ok(SocketId {
+            dev: m.dev(),
+            ino: m.ino(),
+        })
+    }
+
+    /// Removes `path` if it is still the socket we bound.
+    pub fn remove_if_ours(self, path: &Path) {
+        if SocketId::of(path).ok() == Some(self) {
+            let _ = std::fs::remove_file(path);
+        }
+    }
+}
+
+/// The group id of a group name (or a number), from the system's database.
+pub fn group_id(name: &str) -> Option<u32> {
+    if let Ok(n) = name.parse::<u32>() {
+        return Some(n);
+    }
+    let c = std::ffi::CString::new(name).ok()?;
+    let mut grp: libc::group = unsafe { std::mem::zeroed() };
+    let mut buf = vec![0 as libc::c_char; 16 * 1024];
+    let mut out: *mut libc::group = std::ptr::null_mut();
+    // SAFETY: every pointer is valid for the call; the result points into
+    // `grp`/`buf`, and only its gid (a plain integer) is read.
+    let rc =
+        unsafe { libc::getgrnam_r(c.as_ptr(), &mut grp, buf.as_mut_ptr(), buf.len(), &mut out) };
+    (rc == 0 && !out.is_null()).then_some(grp.gr_gid)
+}
+
 /// Binds the socket: a stale file left by a crash is replaced, a socket some
-/// other process still serves is refused. Mode 0660.
-pub fn bind(path: &Path) -> io::Result<UnixListener> {
-    if path.exists() {
+/// other process still serves is refused. Mode 0660 and group `gid` before
+/// the file appears at `path`.
+pub fn bind(path: &Path, gid: Option<u32>) -> io::Result<(UnixListener, SocketId)> {
+    if std::fs::symlink_metadata(path).is_ok() {
         if std::os::unix::net::UnixStream::connect(path).is_ok() {
             return Err(io::Error::new(
                 io::ErrorKind::AddrInUse,
@@ -28,25 +100,45 @@ pub fn bind(path: &Path) -> io::Result<UnixListener> {
             ));
         }
         std::fs::remove_file(path)?;
+        tracing::info!(socket = %path.display(), "replaced a stale socket file");
     }
-    if let Some(dir) = path.parent() {
-        if !dir.as_os_str().is_empty() {
-            std::fs::create_dir_all(dir)?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&dir)?;
+    let name = path
+        .file_name()
+        .map_or("socket".into(), |n| n.to_string_lossy());
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let _ = std::fs::remove_file(&tmp);
+    let ctx = |what: &str, e: io::Error| {
+        io::Error::new(e.kind(), format!("{what} {}: {e}", path.display()))
+    };
+    let l = std::os::unix::net::UnixListener::bind(&tmp).map_err(|e| ctx("bind", e))?;
+    let placed = (|| {
+        std::fs::set_permissions(&tmp, std::fs::Permissions::from_mode(0o660))?;
+        if gid.is_some() {
+            std::os::unix::fs::chown(&tmp, None, gid)?;
         }
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = placed {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(ctx("prepare", e));
     }
-    let l = std::os::unix::net::UnixListener::bind(path)
-        .map_err(|e| io::Error::new(e.kind(), format!("bind {}: {e}", path.display())))?;
-    std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o660))?;
+    let id = SocketId::of(path)?;
     l.set_nonblocking(true)?;
-    UnixListener::from_std(l)
+    Ok((UnixListener::from_std(l)?, id))
 }
 
 pub async fn accept_loop(
     listener: UnixListener,
     tx: broadcast::Sender<Line>,
+    status: watch::Receiver<Line>,
     mut stop: watch::Receiver<bool>,
     stats: Arc<Stats>,
-    write_timeout: Duration,
+    settings: watch::Receiver<ClientSettings>,
 ) {
     let mut clients = tokio::task::JoinSet::new();
     loop {
@@ -54,12 +146,24 @@ pub async fn accept_loop(
             _ = stop.changed() => break,
             r = listener.accept() => match r {
                 Ok((stream, _)) => {
+                    let s = settings.borrow().clone();
+                    if *stats.clients.borrow() >= s.max_clients as u64 {
+                        Stats::add(&stats.clients_refused, 1);
+                        tracing::debug!(max_clients = s.max_clients, "client refused: too many clients");
+                        clients.spawn(refuse(stream, s.max_clients));
+                        continue;
+                    }
+                    // counted before the task runs, so max_clients holds
+                    // even for a burst of connects
+                    stats.clients.send_modify(|n| *n += 1);
+                    Stats::add(&stats.clients_total, 1);
                     // subscribe before VERSION is written: nothing after the
                     // connect is missed
                     let rx = tx.subscribe();
-                    clients.spawn(client(stream, rx, stop.clone(), stats.clone(), write_timeout));
+                    clients.spawn(client(stream, rx, status.clone(), stop.clone(), stats.clone(), s));
                 }
                 Err(e) => {
+                    // out of descriptors, most likely: say so, back off, go on
                     tracing::warn!(error = %e, "accept failed");
                     tokio::time::sleep(Duration::from_millis(100)).await;
                 }
@@ -70,41 +174,164 @@ pub async fn accept_loop(
     clients.shutdown().await;
 }
 
+/// One JSON line for a client that is being turned away or closed.
+fn error_line(message: &str) -> Vec<u8> {
+    let mut v = serde_json::to_vec(&serde_json::json!({"class": "ERROR", "message": message}))
+        .unwrap_or_default();
+    v.push(b'\n');
+    v
+}
+
+async fn refuse(stream: UnixStream, max: usize) {
+    let (_rd, mut wr) = stream.into_split();
+    let line = error_line(&format!("too many clients ({max}); try again later"));
+    let _ = write_line(&mut wr, &line, Duration::from_secs(1)).await;
+}
+
+/// Why a client stopped.
+#[derive(Debug, PartialEq, Eq)]
+enum Fail {
+    /// The socket stayed full for the write timeout.
+    Stalled,
+    /// The peer went away.
+    Gone,
+}
+
+/// Writes all of `buf`: at once if the socket has room (the usual case, no
+/// timer), else waiting at most `timeout` for room each time it is full.
+async fn write_line(
+    wr: &mut OwnedWriteHalf,
+    mut buf: &[u8],
+    timeout: Duration,
+) -> Result<(), Fail> {
+    while !buf.is_empty() {
+        match wr.try_write(buf) {
+            Ok(0) => return Err(Fail::Gone),
+            Ok(n) => buf = &buf[n..],
+            Err(e) if e.kind() == io::ErrorKind::WouldBlock => {
+                match tokio::time::timeout(timeout, wr.as_ref().writable()).await {
+                    Ok(Ok(())) => {}
+                    Ok(Err(_)) => return Err(Fail::Gone),
+                    Err(_) => return Err(Fail::Stalled),
+                }
+            }
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
+            Err(_) => return Err(Fail::Gone),
+        }
+    }
+    Ok(())
+}
+
+/// Sets SO_SNDBUF: what the kernel holds for a client that does not read.
+fn set_send_buffer(stream: &UnixStream, bytes: usize) {
+    let v = bytes.min(i32::MAX as usize) as libc::c_int;
+    // SAFETY: a valid socket descriptor and a pointer to a c_int of the
+    // size passed.
+    let rc = unsafe {
+        libc::setsockopt(
+            stream.as_raw_fd(),
+            libc::SOL_SOCKET,
+            libc::SO_SNDBUF,
+            (&v as *const libc::c_int).cast(),
+            std::mem::size_of::<libc::c_int>() as libc::socklen_t,
+        )
+    };
+    if rc != 0 {
+        tracing::debug!(error = %io::Error::last_os_error(), "SO_SNDBUF not set");
+    }
+}
+
+/// Input checker: protocol text in lines of at most [`MAX_INPUT_LINE`].
+#[derive(Debug, Default)]
+pub struct InputCheck {
+    line_len: usize,
+}
+
+impl InputCheck {
+    /// `false` once the input is not protocol text.
+    pub fn accept(&mut self, bytes: &[u8]) -> bool {
+        for &b in bytes {
+            match b {
+                b'\n' => self.line_len = 0,
+                b'\r' | b'\t' | 0x20..=0x7E => {
+                    self.line_len += 1;
+                    if self.line_len > MAX_INPUT_LINE {
+                        return false;
+                    }
+                }
+                _ => return false,
+            }
+        }
+        true
+    }
+}
+
 async fn client(
     stream: UnixStream,
     mut rx: broadcast::Receiver<Line>,
+    status: watch::Receiver<Line>,
     mut stop: watch::Receiver<bool>,
     stats: Arc<Stats>,
-    write_timeout: Duration,
+    s: ClientSettings,
 ) {
-    Stats::add(&stats.clients, 1);
-    Stats::add(&stats.clients_total, 1);
+    set_send_buffer(&stream, s.buffer_bytes);
     let (mut rd, mut wr) = stream.into_split();
     let mut scratch = [0u8; 512];
-    let mut ok = matches!(
-        tokio::time::timeout(write_timeout, wr.write_all(Version::json_line().as_bytes())).await,
-        Ok(Ok(()))
-    );
-    while ok {
+    let mut input = InputCheck::default();
+    let greeting = {
+        let mut g = Version::json_line().into_bytes();
+        g.extend_from_slice(&status.borrow());
+        g
+    };
+    let mut result = write_line(&mut wr, &greeting, s.write_timeout).await;
+    while result.is_ok() {
         tokio::select! {
             _ = stop.changed() => break,
             r = rx.recv() => match r {
-                Ok(line) => match tokio::time::timeout(write_timeout, wr.write_all(&line)).await {
-                    Ok(Ok(())) => {}
-                    Ok(Err(_)) => ok = false,
-                    Err(_) => {
-                        Stats::add(&stats.clients_dropped, 1);
-                        tracing::debug!("client dropped: socket full");
-                        ok = false;
-                    }
-                },
+                Ok(line) => result = write_line(&mut wr, &line, s.write_timeout).await,
                 Err(broadcast::error::RecvError::Lagged(n)) => Stats::add(&stats.records_skipped, n),
                 Err(broadcast::error::RecvError::Closed) => break,
             },
-            n = rd.read(&mut scratch) => if !matches!(n, Ok(k) if k > 0) { break },
+            n = rd.read(&mut scratch) => match n {
+                Ok(k) if k > 0 => {
+                    if !input.accept(&scratch[..k]) {
+                        Stats::add(&stats.clients_bad_input, 1);
+                        tracing::debug!("client closed: input is not protocol text");
+                        let line = error_line("input is not protocol text; closing");
+                        let _ = write_line(&mut wr, &line, Duration::from_millis(100)).await;
+                        break;
+                    }
+                }
+                _ => break,
+            },
         }
     }
-    stats
-        .clients
-        .fetch_sub(1, std::sync::atomic::Ordering::Relaxed);
+    if result == Err(Fail::Stalled) {
+        Stats::add(&stats.clients_dropped, 1);
+        tracing::debug!("client dropped: socket full");
+    }
+    stats.clients.send_modify(|n| *n = n.saturating_sub(1));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gpsd_commands_pass_garbage_does_not() {
+        let mut c = InputCheck::default();
+        assert!(c.accept(b"?WATCH={\"enable\":true,\"json\":true};\r\n"));
+        assert!(c.accept(b"?POLL;\n"));
+        assert!(!InputCheck::default().accept(&[0x55, 0x51, 0x00]));
+        let mut c = InputCheck::default();
+        assert!(c.accept(&[b'a'; MAX_INPUT_LINE]));
+        assert!(!c.accept(b"a"), "an endless line is refused");
+    }
+
+    #[test]
+    fn group_names_and_numbers_resolve() {
+        assert_eq!(group_id("0"), Some(0));
+        assert_eq!(group_id("root"), Some(0));
+        assert_eq!(group_id("no-such-group-headingd"), None);
+    }
 }

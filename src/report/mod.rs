@@ -5,10 +5,12 @@
 
 pub mod att;
 pub mod cal;
+pub mod status;
 pub mod version;
 
 pub use att::Att;
 pub use cal::Cal;
+pub use status::{DeviceState, Status};
 pub use version::Version;
 
 /// Anything the core reports. `Att` is the per-sample variant and stays

@@ -1,0 +1,100 @@
+//! `STATUS`: what the daemon knows about its device, sent to every client on
+//! connect (after `VERSION`) and whenever the device state or its error
+//! changes. Clients can tell "no heading because the module is unplugged"
+//! from "no heading yet".
+//!
+//! ```json
+//! {"class":"STATUS","device":"/dev/imu0","time":"2026-01-01T00:00:00.000Z","state":"absent","error":"No such file or directory","opens":0}
+//! ```
+
+use super::ser_time;
+use crate::time::Timestamp;
+use serde::Serialize;
+use std::sync::Arc;
+
+/// The device's state as clients see it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DeviceState {
+    /// The path does not exist or names no device; retried with backoff.
+    Absent,
+    /// Trying to open it (or it is held by another process: see `error`).
+    Opening,
+    /// Open; no complete sample yet.
+    Syncing,
+    /// Samples arriving at the configured rate.
+    Streaming,
+    /// Open but silent for longer than two output periods plus a margin;
+    /// no ATT is sent until samples arrive again.
+    Stale,
+}
+
+impl DeviceState {
+    pub fn name(self) -> &'static str {
+        match self {
+            DeviceState::Absent => "absent",
+            DeviceState::Opening => "opening",
+            DeviceState::Syncing => "syncing",
+            DeviceState::Streaming => "streaming",
+            DeviceState::Stale => "stale",
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Status {
+    pub class: &'static str,
+    pub device: Arc<str>,
+    /// Host time of the change.
+    #[serde(serialize_with = "ser_time")]
+    pub time: Timestamp,
+    pub state: DeviceState,
+    /// Why the device is not streaming, when there is a reason to give.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+    /// Times the device was opened since the daemon started.
+    pub opens: u64,
+}
+
+impl Status {
+    pub fn new(device: Arc<str>, time: Timestamp, state: DeviceState) -> Status {
+        Status {
+            class: "STATUS",
+            device,
+            time,
+            state,
+            error: None,
+            opens: 0,
+        }
+    }
+
+    /// Appends the record and a newline to `out`.
+    pub fn write_json(&self, out: &mut Vec<u8>) {
+        if serde_json::to_writer(&mut *out, self).is_ok() {
+            out.push(b'\n');
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn encodes_with_gpsd_style_names_and_omits_what_is_unknown() {
+        let mut s = Status::new(Arc::from("/dev/imu0"), Timestamp(0), DeviceState::Absent);
+        let mut out = Vec::new();
+        s.write_json(&mut out);
+        assert_eq!(
+            String::from_utf8(out.clone()).unwrap(),
+            "{\"class\":\"STATUS\",\"device\":\"/dev/imu0\",\"time\":\"1970-01-01T00:00:00.000Z\",\"state\":\"absent\",\"opens\":0}\n"
+        );
+        s.error = Some("gone".into());
+        s.state = DeviceState::Stale;
+        out.clear();
+        s.write_json(&mut out);
+        let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+        assert_eq!(v["state"], "stale");
+        assert_eq!(v["error"], "gone");
+    }
+}
