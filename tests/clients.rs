@@ -78,6 +78,13 @@ fn a_client_that_never_reads_costs_the_others_nothing() {
             matches!(read, Ok(Ok(_))),
             "stalled client was never dropped: {read:?}"
         );
+        // what the kernel held for it is bounded by output.client_buffer_bytes
+        // (Linux doubles SO_SNDBUF and counts its own overhead)
+        assert!(
+            got.len() <= 2 * cfg.service.client_buffer_bytes,
+            "a stalled client held {} bytes",
+            got.len()
+        );
         let att = got.lines().filter(|l| l.contains("\"ATT\"")).count();
         assert!(att < sim.len(), "the stalled client got everything ({att})");
         assert_eq!(Stats::get(&daemon.stats.clients_dropped), 1);

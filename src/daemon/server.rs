@@ -310,6 +310,8 @@ async fn client(
         Stats::add(&stats.clients_dropped, 1);
         tracing::debug!("client dropped: socket full");
     }
+    // the descriptor is closed before the client stops being counted
+    drop((rd, wr));
     stats.clients.send_modify(|n| *n = n.saturating_sub(1));
 }
 

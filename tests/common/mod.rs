@@ -27,3 +27,55 @@ pub fn assert_complete(r: &RunResult) {
         assert_eq!(p.index, i, "ATT out of order or duplicated at {i}");
     }
 }
+
+/// Reads records until one satisfies `pred` (returned) or `timeout` passes
+/// without a record (panics, naming `what`). Records before it are passed
+/// to `seen`.
+pub async fn next_where(
+    c: &mut headingd::client::Client,
+    what: &str,
+    timeout: std::time::Duration,
+    mut seen: impl FnMut(&serde_json::Value),
+    pred: impl Fn(&serde_json::Value) -> bool,
+) -> serde_json::Value {
+    let deadline = tokio::time::Instant::now() + timeout;
+    loop {
+        let left = deadline.saturating_duration_since(tokio::time::Instant::now());
+        match c.next(left).await {
+            Ok(Some(v)) if pred(&v) => return v,
+            Ok(Some(v)) => seen(&v),
+            Ok(None) => panic!("connection closed while waiting for {what}"),
+            Err(e) => panic!("no {what} within {timeout:?}: {e}"),
+        }
+    }
+}
+
+/// A STATUS record in `state`.
+pub fn is_status(v: &serde_json::Value, state: &str) -> bool {
+    v["class"] == "STATUS" && v["state"] == state
+}
+
+/// Open file descriptors of this process.
+pub fn fd_count() -> usize {
+    std::fs::read_dir("/proc/self/fd").unwrap().count()
+}
+
+/// Threads of this process.
+pub fn thread_count() -> usize {
+    std::fs::read_dir("/proc/self/task").unwrap().count()
+}
+
+/// Resident memory of this process, bytes.
+pub fn rss_bytes() -> u64 {
+    let s = std::fs::read_to_string("/proc/self/statm").unwrap();
+    let pages: u64 = s.split_whitespace().nth(1).unwrap().parse().unwrap();
+    pages * 4096
+}
+
+/// Writes the cycles into the pty master as the module would.
+pub fn write_cycles(link: &mut headingd::sim::link::PtyLink, cycles: &[(f64, Vec<u8>)]) {
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    for (_, b) in cycles {
+        headingd::sim::link::write_all_patiently(link.master(), b, &stop).unwrap();
+    }
+}
