@@ -28,6 +28,7 @@ pub mod config;
 pub mod daemon;
 pub mod eval;
 pub mod pipeline;
+pub mod plausible;
 pub mod protocol;
 pub mod report;
 pub mod sample;

@@ -45,6 +45,8 @@ pub struct CoreCounters {
     pub decode: DecodeCounters,
     pub samples: u64,
     pub empty_cycles: u64,
+    /// Sample fields removed as implausible (NaN, infinite, out of range).
+    pub implausible_values: u64,
 }
 
 pub struct Pipeline {
@@ -55,6 +57,7 @@ pub struct Pipeline {
     samples: Vec<Sample>,
     last_cal: Option<(Timestamp, MagStatus)>,
     n_samples: u64,
+    implausible: u64,
 }
 
 /// Interval between CAL records, seconds of sample time.
@@ -70,6 +73,7 @@ impl Pipeline {
             samples: Vec::new(),
             last_cal: None,
             n_samples: 0,
+            implausible: 0,
         }
     }
 
@@ -115,6 +119,9 @@ impl Pipeline {
     /// One assembled sample through calibration and heading.
     pub fn process(&mut self, s: &Sample, out: &mut Vec<Record>) {
         self.n_samples += 1;
+        let mut checked = s.clone();
+        self.implausible += crate::plausible::sanitize(&mut checked);
+        let s = &checked;
         let mag = s
             .mag_raw
             .and_then(|raw| self.calibrator.update(&raw, s.time));
@@ -162,6 +169,7 @@ impl Pipeline {
             decode: self.decoder.counters(),
             samples: self.n_samples,
             empty_cycles: self.assembler.empty_cycles,
+            implausible_values: self.implausible,
         }
     }
 }

@@ -25,6 +25,9 @@ fn headingd() -> Command {
 struct Daemon {
     child: Child,
     log: mpsc::Receiver<String>,
+    /// Every line received so far (a line may come before the one waited
+    /// for: the serial thread logs concurrently with "serving").
+    seen: std::cell::RefCell<Vec<String>>,
 }
 
 impl Daemon {
@@ -45,19 +48,31 @@ impl Daemon {
                 }
             }
         });
-        let d = Daemon { child, log };
+        let d = Daemon {
+            child,
+            log,
+            seen: Default::default(),
+        };
         d.wait_log("headingd serving");
         d
     }
 
+    /// The first line so far, or to come, that contains `what`.
     fn wait_log(&self, what: &str) -> String {
+        if let Some(l) = self.seen.borrow().iter().find(|l| l.contains(what)) {
+            return l.clone();
+        }
         let deadline = Instant::now() + T;
         loop {
             let left = deadline.saturating_duration_since(Instant::now());
             match self.log.recv_timeout(left) {
-                Ok(l) if l.contains(what) => return l,
-                Ok(_) => {}
-                Err(e) => panic!("no log line with {what:?}: {e}"),
+                Ok(l) => {
+                    self.seen.borrow_mut().push(l.clone());
+                    if l.contains(what) {
+                        return l;
+                    }
+                }
+                Err(e) => panic!("no log line with {what:?}: {e}\n{:#?}", self.seen.borrow()),
             }
         }
     }
