@@ -109,7 +109,7 @@ impl Pipeline {
         self.n_samples += 1;
         let mag = s
             .mag_raw
-            .and_then(|raw| self.calibrator.update(&raw, s.time));
+            .and_then(|raw| self.calibrator.update(&raw, s.accel_g.as_ref(), s.time));
         let status = self.calibrator.status();
         let mut att = Att::new(self.cfg.device.clone(), s.time, status.letter());
         if let Some(a) = &s.accel_g {
@@ -140,7 +140,6 @@ impl Pipeline {
                 self.cfg.device.clone(),
                 s.time,
                 &self.calibrator,
-                self.cfg.calibrator.field_strength,
             ))));
         }
     }

@@ -93,6 +93,8 @@ pub fn scenario_config(sc: &Scenario, device: &Path, dir: &Path) -> Config {
         socket: dir.join("headingd.sock"),
         client_queue: 4096,
         client_timeout: Duration::from_secs(5),
+        state_file: None,
+        save_interval: Duration::from_secs(300),
         core,
     }
 }

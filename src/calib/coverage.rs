@@ -50,13 +50,15 @@ pub fn centres() -> [Vector3<f64>; BINS] {
 }
 
 /// A sparse memory of where raw samples have been: one representative per
-/// cell of a grid over normalised raw space. Coverage is judged by binning
-/// these points with the *current* calibration, so early, wrong calibrations
-/// leave no trace in it. Adding is one hash look-up; judging walks at most
+/// cell of a grid over normalised raw space, with how many samples fell in
+/// it. Coverage is judged by binning these points with the *current*
+/// calibration, so early, wrong calibrations leave no trace in it. The counts
+/// let an estimator refuse near-duplicates (a vehicle parked for an hour must
+/// not outweigh the rest). Adding is one hash look-up; judging walks at most
 /// [`MAX_CELLS`] points and is done once a second.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Coverage {
-    cells: HashMap<[i32; 3], Vector3<f64>>,
+    cells: HashMap<[i32; 3], (Vector3<f64>, u32)>,
 }
 
 /// Cell edge in normalised units (the field's radius is about 1).
@@ -64,21 +66,35 @@ const CELL: f64 = 0.1;
 /// Bound on memory: a sphere of radius 1 touches about 1,300 cells.
 pub const MAX_CELLS: usize = 4096;
 
+fn key(h: &Vector3<f64>) -> [i32; 3] {
+    [0, 1, 2].map(|i| (h[i] / CELL).floor().clamp(-1e6, 1e6) as i32)
+}
+
 impl Coverage {
-    /// Remembers a normalised raw sample if its cell is new.
+    /// Remembers a normalised raw sample: its cell's first point, and one
+    /// more in its count.
     pub fn add(&mut self, h: &Vector3<f64>) {
-        if self.cells.len() >= MAX_CELLS || !h.iter().all(|v| v.is_finite()) {
+        if !h.iter().all(|v| v.is_finite()) {
             return;
         }
-        let key = [0, 1, 2].map(|i| (h[i] / CELL).floor().clamp(-1e6, 1e6) as i32);
-        self.cells.entry(key).or_insert(*h);
+        let k = key(h);
+        if let Some(c) = self.cells.get_mut(&k) {
+            c.1 = c.1.saturating_add(1);
+        } else if self.cells.len() < MAX_CELLS {
+            self.cells.insert(k, (*h, 1));
+        }
+    }
+
+    /// Samples already remembered in the cell of `h`.
+    pub fn count(&self, h: &Vector3<f64>) -> u32 {
+        self.cells.get(&key(h)).map_or(0, |c| c.1)
     }
 
     /// Fraction of the 24 direction bins reached by the remembered points
     /// once `to_body` (the current calibration) maps them to field vectors.
     pub fn fraction(&self, to_body: impl Fn(&Vector3<f64>) -> Vector3<f64>) -> f64 {
         let mut hit = [false; BINS];
-        for p in self.cells.values() {
+        for (p, _) in self.cells.values() {
             if let Some(b) = bin_of(&to_body(p)) {
                 hit[b] = true;
             }
@@ -88,6 +104,29 @@ impl Coverage {
 
     pub fn points(&self) -> usize {
         self.cells.len()
+    }
+
+    /// The cells as `[x, y, z, count]` rows, for saving.
+    pub fn to_rows(&self) -> Vec<[f64; 4]> {
+        let mut rows: Vec<[f64; 4]> = self
+            .cells
+            .values()
+            .map(|(p, n)| [p.x, p.y, p.z, f64::from(*n)])
+            .collect();
+        rows.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+        rows
+    }
+
+    pub fn from_rows(rows: &[[f64; 4]]) -> Coverage {
+        let mut c = Coverage::default();
+        for r in rows {
+            let p = Vector3::new(r[0], r[1], r[2]);
+            if p.iter().all(|v| v.is_finite()) && c.cells.len() < MAX_CELLS {
+                c.cells
+                    .insert(key(&p), (p, r[3].clamp(0.0, f64::from(u32::MAX)) as u32));
+            }
+        }
+        c
     }
 }
 
@@ -120,6 +159,8 @@ mod tests {
         }
         assert_eq!(cov.points(), n);
         assert!(n < 200, "{n}");
+        assert!(cov.count(&(centre + Vector3::new(1.0, 0.0, 0.01))) >= 2);
+        assert_eq!(Coverage::from_rows(&cov.to_rows()), cov);
         assert_eq!(bin_of(&Vector3::zeros()), None);
     }
 }

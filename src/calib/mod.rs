@@ -1,28 +1,61 @@
 //! Online magnetometer calibration: raw counts in, calibrated field out.
 //!
-//! The [`Calibrator`] owns the estimator, the normalisation of raw counts,
-//! the last good [`Calibration`] and the figures that decide whether a heading
-//! from it deserves `mag_st = "N"`. It is pure: time comes with each sample.
+//! The [`Calibrator`] is the front of the estimators: it normalises counts,
+//! gates what is learned, detects disturbances, keeps the last good
+//! [`Calibration`], and decides `mag_st`. It is pure: time and the
+//! accelerometer reading come with each sample.
 //!
-//! The rule for "N" with the paper's estimator (documented in the README):
-//! a valid calibration exists, the field directions seen cover at least
-//! `min_coverage` of the sphere, the RMS misfit of recent samples to the
-//! fitted sphere is under `max_residual_pct`, and over the last
-//! `stability_window_s` of sample time the calibration turned no direction by
-//! more than `max_change_deg`.
+//! Two estimators:
+//! - `als` (default, [`als`]): staged (sphere → diagonal → full), noise-bias
+//!   compensated least squares from running moments; `N` when the predicted
+//!   heading error from the calibration, as a 95 % bound (2σ), is under
+//!   `max_heading_unc_deg`.
+//! - `rls` ([`rls`]): the paper's recursive least squares, learning from
+//!   every sample as the paper does; `N` by the coverage / residual /
+//!   stability rule of [`judge_rls`].
+//!
+//! Either way, `L`/`P` flag a disturbance (field magnitude or dip off from
+//! what was learned), and the `als` estimator learns nothing while it lasts.
 
+pub mod als;
 pub mod batch;
 pub mod coverage;
+pub mod disturbance;
 pub mod ellipsoid;
 pub mod model;
+pub mod noise;
 pub mod rls;
+pub mod state;
+pub mod uncertainty;
 
 use crate::time::Timestamp;
+use als::stage::Stage;
+use als::{AlsSettings, StagedAls};
 use coverage::Coverage;
+use disturbance::{Detector, Disturbance, DisturbanceConfig};
 pub use model::Calibration;
 use nalgebra::Vector3;
+use noise::NoiseEstimator;
 use rls::{PaperRls, RlsSettings};
 use std::collections::VecDeque;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EstimatorKind {
+    /// The paper's recursive least squares.
+    Rls,
+    /// Staged adjusted least squares (the default).
+    Als,
+}
+
+impl EstimatorKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            EstimatorKind::Rls => "rls",
+            EstimatorKind::Als => "als",
+        }
+    }
+}
 
 /// What the calibrator is configured with.
 #[derive(Clone, Debug, PartialEq)]
@@ -31,12 +64,22 @@ pub struct CalibratorConfig {
     pub field_strength: f64,
     /// Counts divided out before fitting; `None` = the first sample's magnitude.
     pub scale_counts: Option<f64>,
+    pub estimator: EstimatorKind,
     pub rls: RlsSettings,
-    /// Fraction of direction bins that must have been seen for "N".
+    pub als: AlsSettings,
+    /// Magnetometer noise σ per axis, counts; `None` = estimated online.
+    pub noise_counts: Option<f64>,
+    /// `als`: largest predicted heading error (95 %) for "N", degrees.
+    pub max_heading_unc_deg: f64,
+    /// `als`: once calibrated, samples whose field is off by more than this
+    /// (% of the field) are not learned from.
+    pub gate_pct: f64,
+    pub disturbance: DisturbanceConfig,
+    /// `rls`: fraction of direction bins that must have been seen for "N".
     pub min_coverage: f64,
-    /// Largest RMS misfit, % of the field, for "N".
+    /// `rls`: largest RMS misfit, % of the field, for "N".
     pub max_residual_pct: f64,
-    /// Largest turn of any direction over the stability window, degrees.
+    /// `rls`: largest turn of any direction over the stability window, degrees.
     pub max_change_deg: f64,
     /// Stability window, seconds of sample time.
     pub stability_window_s: f64,
@@ -47,7 +90,13 @@ impl Default for CalibratorConfig {
         CalibratorConfig {
             field_strength: 1.0,
             scale_counts: None,
+            estimator: EstimatorKind::Als,
             rls: RlsSettings::default(),
+            als: AlsSettings::default(),
+            noise_counts: None,
+            max_heading_unc_deg: 1.0,
+            gate_pct: 15.0,
+            disturbance: DisturbanceConfig::default(),
             min_coverage: 0.5,
             max_residual_pct: 2.0,
             max_change_deg: 0.25,
@@ -63,6 +112,10 @@ pub enum MagStatus {
     Calibrating,
     /// "N": calibrated by the documented rule.
     Normal,
+    /// "L": the field is weaker than learned (a disturbance).
+    Low,
+    /// "P": the field is stronger than learned (a disturbance).
+    High,
 }
 
 impl MagStatus {
@@ -70,17 +123,25 @@ impl MagStatus {
         match self {
             MagStatus::Calibrating => "C",
             MagStatus::Normal => "N",
+            MagStatus::Low => "L",
+            MagStatus::High => "P",
         }
     }
 }
 
 /// Counters of what happened to samples.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct CalCounters {
     /// Samples the estimator learned from.
     pub learned: u64,
-    /// Samples refused: not finite, or all zero.
+    /// Refused: not finite, or all zero.
     pub rejected_invalid: u64,
+    /// Refused: field magnitude implausible for a trusted calibration.
+    pub rejected_magnitude: u64,
+    /// Refused: that part of raw space is already well sampled.
+    pub rejected_duplicate: u64,
+    /// Refused: during a detected disturbance.
+    pub rejected_disturbance: u64,
     /// Estimator results refused as a calibration (kept the last good one).
     pub unusable_fits: u64,
 }
@@ -91,24 +152,44 @@ pub struct Quality {
     pub coverage: f64,
     pub residual_pct: Option<f64>,
     pub change_deg: Option<f64>,
+    pub stage: Option<Stage>,
+    /// Predicted heading error from the calibration, 1σ, degrees.
+    pub heading_sigma_deg: Option<f64>,
+    /// Noise σ per axis in use, counts.
+    pub noise_counts: Option<[f64; 3]>,
+    pub disturbance: Disturbance,
+}
+
+#[derive(Clone, Debug)]
+enum Engine {
+    Rls(PaperRls),
+    Als(StagedAls),
 }
 
 #[derive(Clone, Debug)]
 pub struct Calibrator {
     cfg: CalibratorConfig,
     scale: Option<f64>,
-    rls: PaperRls,
+    engine: Engine,
     current: Option<Calibration>,
     coverage: Coverage,
-    /// Coverage judged with the current calibration at the last tick.
     coverage_fraction: f64,
     /// Exponentially weighted mean of (|B|/field - 1)².
     misfit_sq: Option<f64>,
     /// One calibration per second of sample time, oldest first.
     history: VecDeque<(Timestamp, Calibration)>,
     change_deg: Option<f64>,
+    last_tick: Option<Timestamp>,
+    learned_at_tick: u64,
+    stage: Option<Stage>,
+    sigma_deg: Option<f64>,
+    noise: NoiseEstimator,
+    detector: Detector,
+    /// The calibration met its rule at the last tick.
+    trusted: bool,
     status: MagStatus,
     counters: CalCounters,
+    up: Vector3<f64>,
 }
 
 /// No calibration is published before the samples have reached this many
@@ -119,11 +200,19 @@ pub const MIN_POINTS: usize = 9;
 /// Weight of the newest sample in the misfit average (about 100 samples).
 const MISFIT_WEIGHT: f64 = 0.01;
 
+/// "Not moving" for the noise estimate: change between samples, fraction of
+/// the normalisation scale (about 0.6° of rotation).
+const SLOW_FRACTION: f64 = 0.01;
+
 impl Calibrator {
     pub fn new(cfg: CalibratorConfig) -> Calibrator {
+        let engine = match cfg.estimator {
+            EstimatorKind::Rls => Engine::Rls(PaperRls::new(cfg.rls)),
+            EstimatorKind::Als => Engine::Als(StagedAls::new(cfg.als)),
+        };
         Calibrator {
             scale: cfg.scale_counts,
-            rls: PaperRls::new(cfg.rls),
+            engine,
             cfg,
             current: None,
             coverage: Coverage::default(),
@@ -131,18 +220,37 @@ impl Calibrator {
             misfit_sq: None,
             history: VecDeque::new(),
             change_deg: None,
+            last_tick: None,
+            learned_at_tick: 0,
+            stage: None,
+            sigma_deg: None,
+            noise: NoiseEstimator::default(),
+            detector: Detector::default(),
+            trusted: false,
             status: MagStatus::Calibrating,
             counters: CalCounters::default(),
+            up: Vector3::z(),
         }
     }
 
-    pub fn estimator_name(&self) -> &'static str {
-        "rls"
+    pub fn estimator(&self) -> EstimatorKind {
+        self.cfg.estimator
     }
 
-    /// Learns from one raw reading taken at `time`, then returns it
-    /// calibrated with the newest good calibration (`None` before one exists).
-    pub fn update(&mut self, raw: &Vector3<f64>, time: Timestamp) -> Option<Vector3<f64>> {
+    pub fn estimator_name(&self) -> &'static str {
+        self.cfg.estimator.name()
+    }
+
+    /// Learns from one raw reading taken at `time` (with the accelerometer's
+    /// reading, if any, for the dip and the heading-error probes), then
+    /// returns it calibrated with the newest good calibration (`None` before
+    /// one exists).
+    pub fn update(
+        &mut self,
+        raw: &Vector3<f64>,
+        accel_g: Option<&Vector3<f64>>,
+        time: Timestamp,
+    ) -> Option<Vector3<f64>> {
         if !raw.iter().all(|v| v.is_finite()) || raw.norm() == 0.0 {
             self.counters.rejected_invalid += 1;
             return self
@@ -152,45 +260,108 @@ impl Calibrator {
         }
         let scale = *self.scale.get_or_insert(raw.norm());
         let h = raw / scale;
-        self.rls.update(&h);
-        self.coverage.add(&h);
-        self.counters.learned += 1;
-        if self.coverage.points() >= MIN_POINTS {
-            match self
-                .rls
-                .quadric()
-                .to_calibration(scale, self.cfg.field_strength)
-            {
-                Ok(c) => self.current = Some(c),
-                Err(_) => self.counters.unusable_fits += 1,
+        self.noise.update(raw, SLOW_FRACTION * scale);
+        if let Some(a) = accel_g.filter(|a| a.iter().all(|v| v.is_finite()) && a.norm() > 0.1) {
+            self.up = *a;
+        }
+        let field = self.cfg.field_strength;
+        let before = self.current.map(|c| c.apply(raw));
+        let ratio = before.map_or(f64::NAN, |b| b.norm() / field);
+        let dip = before.and_then(|b| {
+            accel_g
+                .and_then(|a| crate::attitude::heading_deg(a, &b))
+                .map(|x| x.1)
+        });
+        let dist = self
+            .detector
+            .update(&self.cfg.disturbance, self.trusted, ratio, dip);
+        match &mut self.engine {
+            Engine::Rls(r) => {
+                // the paper learns from every sample
+                r.update(&h);
+                self.counters.learned += 1;
+                self.coverage.add(&h);
+                if self.coverage.points() >= MIN_POINTS {
+                    match r.quadric().to_calibration(scale, field) {
+                        Ok(c) => self.current = Some(c),
+                        Err(_) => self.counters.unusable_fits += 1,
+                    }
+                }
+            }
+            Engine::Als(a) => {
+                if dist != Disturbance::None {
+                    self.counters.rejected_disturbance += 1;
+                } else if self.trusted && ((ratio - 1.0) * 100.0).abs() > self.cfg.gate_pct {
+                    self.counters.rejected_magnitude += 1;
+                } else if self.coverage.count(&h) >= a.settings.duplicate_cap {
+                    self.counters.rejected_duplicate += 1;
+                } else {
+                    a.learn(&h);
+                    self.coverage.add(&h);
+                    self.counters.learned += 1;
+                }
             }
         }
+        self.tick(time, raw);
         let body = self.current.map(|c| c.apply(raw));
-        if let Some(b) = body {
-            let r = b.norm() / self.cfg.field_strength - 1.0;
+        if let (Some(b), Disturbance::None) = (body, dist) {
+            let r = b.norm() / field - 1.0;
             let m = self.misfit_sq.get_or_insert(r * r);
             *m += MISFIT_WEIGHT * (r * r - *m);
         }
-        self.tick(time);
-        self.status = self.judge();
+        self.status = match dist {
+            Disturbance::Low => MagStatus::Low,
+            Disturbance::High => MagStatus::High,
+            Disturbance::None if self.trusted => MagStatus::Normal,
+            Disturbance::None => MagStatus::Calibrating,
+        };
         body
     }
 
-    /// Once per second of sample time: remember the calibration and measure
-    /// how far it moved over the stability window.
-    fn tick(&mut self, time: Timestamp) {
-        let Some(cur) = self.current else { return };
-        if let Some(&(last, _)) = self.history.back() {
+    /// The noise variance per axis the estimator corrects for, counts².
+    fn noise_var(&self) -> Option<[f64; 3]> {
+        match self.cfg.noise_counts {
+            Some(s) => Some([s * s; 3]),
+            None => self.noise.variance(),
+        }
+    }
+
+    /// Once per second of sample time: solve (`als`), remember the
+    /// calibration, measure how far it moved, judge coverage and the state.
+    fn tick(&mut self, time: Timestamp, raw: &Vector3<f64>) {
+        if let Some(last) = self.last_tick {
+            if time >= last && time.secs_since(last) < 1.0 {
+                return;
+            }
             if time < last {
                 // time went backwards (a new stream): start the window again
                 self.history.clear();
-            } else if time.secs_since(last) < 1.0 {
-                return;
             }
         }
-        self.history.push_back((time, cur));
+        self.last_tick = Some(time);
         let scale = self.scale.unwrap_or(1.0);
-        self.coverage_fraction = self.coverage.fraction(|h| cur.apply(&(h * scale)));
+        let field = self.cfg.field_strength;
+        let var = self
+            .noise_var()
+            .unwrap_or([0.0; 3])
+            .map(|v| v / (scale * scale));
+        if let Engine::Als(a) = &mut self.engine {
+            if self.counters.learned != self.learned_at_tick && self.coverage.points() >= MIN_POINTS
+            {
+                self.learned_at_tick = self.counters.learned;
+                let prior = StagedAls::prior_of(self.current.as_ref(), scale, field);
+                match a.solve(&var, scale, field, &prior, &self.up, raw) {
+                    Some(s) => {
+                        self.current = Some(s.calibration);
+                        self.stage = Some(s.stage);
+                        self.sigma_deg = Some(s.sigma_deg);
+                    }
+                    None => self.counters.unusable_fits += 1,
+                }
+            }
+        }
+        let Some(cur) = self.current else { return };
+        self.history.push_back((time, cur));
         let window = self.cfg.stability_window_s;
         while self.history.len() > 2 && time.secs_since(self.history[1].0) >= window {
             self.history.pop_front();
@@ -199,26 +370,19 @@ impl Calibrator {
         self.change_deg = if time.secs_since(oldest_t) >= window {
             let probes: Vec<Vector3<f64>> = coverage::centres()
                 .iter()
-                .filter_map(|u| cur.unapply(&(u * self.cfg.field_strength)))
+                .filter_map(|u| cur.unapply(&(u * field)))
                 .collect();
             Some(cur.max_direction_change_deg(&oldest, &probes))
         } else {
             None
         };
-    }
-
-    fn judge(&self) -> MagStatus {
-        let q = self.quality();
-        let ok = self.current.is_some()
-            && q.coverage >= self.cfg.min_coverage
-            && q.residual_pct
-                .is_some_and(|r| r <= self.cfg.max_residual_pct)
-            && q.change_deg.is_some_and(|c| c <= self.cfg.max_change_deg);
-        if ok {
-            MagStatus::Normal
-        } else {
-            MagStatus::Calibrating
-        }
+        self.coverage_fraction = self.coverage.fraction(|h| cur.apply(&(h * scale)));
+        self.trusted = match self.engine {
+            Engine::Rls(_) => judge_rls(&self.cfg, &self.quality()),
+            Engine::Als(_) => self
+                .sigma_deg
+                .is_some_and(|s| 2.0 * s <= self.cfg.max_heading_unc_deg),
+        };
     }
 
     pub fn current(&self) -> Option<&Calibration> {
@@ -237,126 +401,38 @@ impl Calibrator {
         self.scale
     }
 
+    pub fn field_strength(&self) -> f64 {
+        self.cfg.field_strength
+    }
+
     pub fn quality(&self) -> Quality {
         Quality {
             coverage: self.coverage_fraction,
             residual_pct: self.misfit_sq.map(|m| 100.0 * m.sqrt()),
             change_deg: self.change_deg,
+            stage: self.stage,
+            heading_sigma_deg: self.sigma_deg,
+            noise_counts: self.noise_var().map(|v| v.map(f64::sqrt)),
+            disturbance: self.detector.state(),
         }
     }
 
-    /// The recursion itself, for tests and benchmarks.
-    pub fn rls(&self) -> &PaperRls {
-        &self.rls
+    /// The paper's recursion, when it is the estimator (tests, benchmarks).
+    pub fn rls(&self) -> Option<&PaperRls> {
+        match &self.engine {
+            Engine::Rls(r) => Some(r),
+            Engine::Als(_) => None,
+        }
     }
+}
+
+/// The `rls` rule for "N": a valid calibration, enough of the sphere seen,
+/// a small misfit, and no direction moved over the stability window.
+pub fn judge_rls(cfg: &CalibratorConfig, q: &Quality) -> bool {
+    q.coverage >= cfg.min_coverage
+        && q.residual_pct.is_some_and(|r| r <= cfg.max_residual_pct)
+        && q.change_deg.is_some_and(|c| c <= cfg.max_change_deg)
 }
 
 #[cfg(test)]
-mod tests {
-    use super::batch::BatchLs;
-    use super::*;
-    use nalgebra::Matrix3;
-
-    /// Deterministic points spread over a sphere (golden-angle spiral).
-    fn spiral(n: usize) -> impl Iterator<Item = Vector3<f64>> {
-        (0..n).map(move |i| {
-            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
-            let r = (1.0 - z * z).sqrt();
-            let phi = i as f64 * 2.399_963_229_728_653;
-            Vector3::new(r * phi.cos(), r * phi.sin(), z)
-        })
-    }
-
-    fn distorted(
-        m_inv: &Matrix3<f64>,
-        h0: &Vector3<f64>,
-        field: f64,
-        n: usize,
-    ) -> Vec<Vector3<f64>> {
-        spiral(n).map(|u| m_inv * (u * field) + h0).collect()
-    }
-
-    #[test]
-    fn recursion_matches_batch_least_squares() {
-        let m_inv = Matrix3::new(0.9, 0.04, 0.0, 0.04, 1.1, -0.03, 0.0, -0.03, 0.8);
-        let h0 = Vector3::new(120.0, -80.0, 40.0);
-        // a little deterministic "noise" so the fit is not exact
-        let data: Vec<_> = distorted(&m_inv, &h0, 500.0, 400)
-            .into_iter()
-            .enumerate()
-            .map(|(i, v)| {
-                v + Vector3::new(
-                    (i as f64 * 1.3).sin(),
-                    (i as f64 * 0.7).cos(),
-                    (i as f64 * 2.9).sin(),
-                )
-            })
-            .collect();
-        let scale = 500.0;
-        let settings = RlsSettings::default();
-        let mut r = PaperRls::new(settings);
-        let mut b = BatchLs::default();
-        for v in &data {
-            r.update(&(v / scale));
-            b.add(&(v / scale));
-        }
-        let exact = b
-            .solve_with_prior(
-                &rls::unit_sphere(),
-                settings.noise,
-                settings.initial_covariance,
-            )
-            .unwrap();
-        let plain = b.solve().unwrap();
-        let rel = (r.xi - exact).norm() / exact.norm();
-        assert!(rel < 1e-7, "recursion vs batch-with-prior: {rel:e}");
-        let rel = (r.xi - plain).norm() / plain.norm();
-        assert!(rel < 1e-3, "recursion vs plain batch: {rel:e}");
-    }
-
-    #[test]
-    fn noise_free_data_give_back_the_true_model() {
-        let m = Matrix3::new(1.25, 0.02, 0.0, 0.02, 1.2, 0.01, 0.0, 0.01, 1.3);
-        let m_inv = m.try_inverse().unwrap();
-        let h0 = Vector3::new(1000.0, 1000.0, 1000.0);
-        let mut c = Calibrator::new(CalibratorConfig {
-            field_strength: 557.3,
-            ..CalibratorConfig::default()
-        });
-        for (i, v) in distorted(&m_inv, &h0, 557.3, 2000).iter().enumerate() {
-            c.update(v, Timestamp(i as i64 * 100_000));
-        }
-        let cal = c.current().unwrap();
-        // exact but for the weak prior toward the unit sphere (R/p0 = 1e-4)
-        assert!((cal.h0 - h0).norm() / h0.norm() < 1e-4, "{}", cal.h0);
-        assert!((cal.m - m).norm() / m.norm() < 2e-4, "{}", cal.m);
-        let q = c.quality();
-        assert_eq!(q.coverage, 1.0);
-        assert!(q.residual_pct.unwrap() < 0.05, "{:?}", q.residual_pct);
-        assert_eq!(c.status(), MagStatus::Normal);
-    }
-
-    #[test]
-    fn bad_readings_are_refused_and_counted() {
-        let mut c = Calibrator::new(CalibratorConfig::default());
-        assert_eq!(
-            c.update(&Vector3::new(f64::NAN, 1.0, 1.0), Timestamp(0)),
-            None
-        );
-        assert_eq!(c.update(&Vector3::zeros(), Timestamp(0)), None);
-        assert_eq!(c.counters().rejected_invalid, 2);
-        assert_eq!(c.counters().learned, 0);
-        assert_eq!(c.scale_counts(), None);
-    }
-
-    #[test]
-    fn a_circle_alone_never_counts_as_calibrated() {
-        let mut c = Calibrator::new(CalibratorConfig::default());
-        for i in 0..3000 {
-            let a = (i as f64 * 3.0).to_radians();
-            let v = Vector3::new(300.0 * a.cos() + 50.0, 300.0 * a.sin(), -400.0);
-            c.update(&v, Timestamp(i * 100_000));
-            assert_eq!(c.status(), MagStatus::Calibrating);
-        }
-    }
-}
+mod tests;

@@ -17,6 +17,9 @@ pub struct Args {
     /// Client socket (overrides output.socket).
     #[arg(long, value_name = "PATH")]
     pub socket: Option<PathBuf>,
+    /// Calibration state file (overrides calibration.state_file).
+    #[arg(long, value_name = "PATH")]
+    pub state_file: Option<PathBuf>,
 }
 
 pub fn run(a: Args) -> Result<(), String> {
@@ -26,6 +29,7 @@ pub fn run(a: Args) -> Result<(), String> {
             device: a.device,
             baud: a.baud,
             socket: a.socket,
+            state_file: a.state_file,
         },
     )
     .map_err(|e| e.to_string())?;

@@ -23,6 +23,10 @@ pub struct Config {
     pub socket: PathBuf,
     pub client_queue: usize,
     pub client_timeout: std::time::Duration,
+    /// Calibration kept across restarts here, if set.
+    pub state_file: Option<PathBuf>,
+    /// Least time between periodic saves of the calibration.
+    pub save_interval: std::time::Duration,
     pub core: CoreConfig,
 }
 
@@ -44,6 +48,7 @@ pub struct Overrides {
     pub device: Option<PathBuf>,
     pub baud: Option<u32>,
     pub socket: Option<PathBuf>,
+    pub state_file: Option<PathBuf>,
 }
 
 /// Parses TOML text; `origin` names the file in messages.
@@ -74,6 +79,9 @@ pub fn load(path: Option<&Path>, overrides: &Overrides) -> Result<Config, Config
     }
     if let Some(s) = &overrides.socket {
         raw.output.socket = s.clone();
+    }
+    if let Some(s) = &overrides.state_file {
+        raw.calibration.state_file = Some(s.clone());
     }
     validate::validate(&raw)
 }

@@ -2,6 +2,7 @@
 //! Unknown keys and wrong types are refused by serde with the key's name and
 //! line; ranges are checked in [`super::validate`].
 
+pub use crate::calib::EstimatorKind;
 use serde::Deserialize;
 use std::path::PathBuf;
 
@@ -12,6 +13,25 @@ pub struct RawConfig {
     pub output: RawOutput,
     pub heading: RawHeading,
     pub magnetometer: RawMagnetometer,
+    pub calibration: RawCalibration,
+}
+
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawCalibration {
+    /// Where the calibration is kept across restarts; absent = not kept.
+    pub state_file: Option<PathBuf>,
+    /// Least time between periodic saves, seconds (saved only if changed).
+    pub save_interval_s: f64,
+}
+
+impl Default for RawCalibration {
+    fn default() -> RawCalibration {
+        RawCalibration {
+            state_file: None,
+            save_interval_s: 300.0,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
@@ -77,13 +97,6 @@ pub struct RawHeading {
     pub declination_deg: f64,
 }
 
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "lowercase")]
-pub enum EstimatorName {
-    /// The paper's recursive least squares.
-    Rls,
-}
-
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct RawMagnetometer {
@@ -91,16 +104,26 @@ pub struct RawMagnetometer {
     pub field_strength: f64,
     /// Counts divided out before fitting; absent = the first sample's magnitude.
     pub scale_counts: Option<f64>,
-    pub estimator: EstimatorName,
-    /// Fraction (0..1) of field directions seen before "N".
+    /// "als" (staged, bias-compensated; default) or "rls" (the paper's).
+    pub estimator: EstimatorKind,
+    /// Magnetometer noise σ per axis, counts; absent = estimated online.
+    pub noise_counts: Option<f64>,
+    /// als: largest predicted heading error (95 %) for "N", degrees.
+    pub max_heading_unc_deg: f64,
+    /// als: once calibrated, samples whose field is off by more than this
+    /// are not learned from, % of the field.
+    pub gate_pct: f64,
+    /// rls: fraction (0..1) of field directions seen before "N".
     pub min_coverage: f64,
-    /// RMS misfit allowed for "N", % of the field.
+    /// rls: RMS misfit allowed for "N", % of the field.
     pub max_residual_pct: f64,
-    /// Largest turn of any direction over the stability window for "N", degrees.
+    /// rls: largest turn of any direction over the stability window, degrees.
     pub max_change_deg: f64,
     /// Stability window, seconds of sample time.
     pub stability_window_s: f64,
     pub rls: RawRls,
+    pub als: RawAls,
+    pub disturbance: RawDisturbance,
 }
 
 impl Default for RawMagnetometer {
@@ -109,12 +132,58 @@ impl Default for RawMagnetometer {
         RawMagnetometer {
             field_strength: c.field_strength,
             scale_counts: None,
-            estimator: EstimatorName::Rls,
+            estimator: c.estimator,
+            noise_counts: None,
+            max_heading_unc_deg: c.max_heading_unc_deg,
+            gate_pct: c.gate_pct,
             min_coverage: c.min_coverage,
             max_residual_pct: c.max_residual_pct,
             max_change_deg: c.max_change_deg,
             stability_window_s: c.stability_window_s,
             rls: RawRls::default(),
+            als: RawAls::default(),
+            disturbance: RawDisturbance::default(),
+        }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawAls {
+    /// Weight kept per new sample, (0, 1]; 1 = no forgetting (default).
+    pub forgetting: f64,
+    /// Samples learned per small cell of raw space; more are duplicates.
+    pub duplicate_cap: u32,
+}
+
+impl Default for RawAls {
+    fn default() -> RawAls {
+        let a = crate::calib::als::AlsSettings::default();
+        RawAls {
+            forgetting: a.forgetting,
+            duplicate_cap: a.duplicate_cap,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawDisturbance {
+    /// Field magnitude off by more than this is a disturbance, % of the field.
+    pub magnitude_pct: f64,
+    /// Dip off by more than this is a disturbance, degrees; 0 = not checked.
+    pub dip_deg: f64,
+    /// Calm samples in a row that end a disturbance.
+    pub hold_samples: u32,
+}
+
+impl Default for RawDisturbance {
+    fn default() -> RawDisturbance {
+        let d = crate::calib::disturbance::DisturbanceConfig::default();
+        RawDisturbance {
+            magnitude_pct: d.magnitude_pct,
+            dip_deg: d.dip_deg,
+            hold_samples: d.hold_samples,
         }
     }
 }

@@ -1,8 +1,10 @@
 //! Range checks. Every problem is collected, each naming its key, so a user
 //! fixes the file in one pass.
 
-use super::raw::{EstimatorName, ProtocolName, RawConfig};
+use super::raw::{ProtocolName, RawConfig};
 use super::{Config, ConfigError};
+use crate::calib::als::AlsSettings;
+use crate::calib::disturbance::DisturbanceConfig;
 use crate::calib::rls::RlsSettings;
 use crate::calib::CalibratorConfig;
 use crate::pipeline::CoreConfig;
@@ -101,7 +103,6 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         return Err(ConfigError(p.0.join("\n")));
     }
     let ProtocolName::Witmotion = d.protocol;
-    let EstimatorName::Rls = m.estimator;
     Ok(Config {
         device_path: d.path.clone(),
         baud: d.baud,
@@ -109,6 +110,8 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         socket: o.socket.clone(),
         client_queue: o.client_queue,
         client_timeout: std::time::Duration::from_secs_f64(o.client_timeout_s),
+        state_file: raw.calibration.state_file.clone(),
+        save_interval: std::time::Duration::from_secs_f64(raw.calibration.save_interval_s),
         core: CoreConfig {
             device: Arc::from(d.path.display().to_string()),
             scales: Scales {
@@ -118,6 +121,20 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             calibrator: CalibratorConfig {
                 field_strength: m.field_strength,
                 scale_counts: m.scale_counts,
+                estimator: m.estimator,
+                als: AlsSettings {
+                    forgetting: m.als.forgetting,
+                    duplicate_cap: m.als.duplicate_cap,
+                    ..AlsSettings::default()
+                },
+                noise_counts: m.noise_counts,
+                max_heading_unc_deg: m.max_heading_unc_deg,
+                gate_pct: m.gate_pct,
+                disturbance: DisturbanceConfig {
+                    magnitude_pct: m.disturbance.magnitude_pct,
+                    dip_deg: m.disturbance.dip_deg,
+                    hold_samples: m.disturbance.hold_samples,
+                },
                 rls: RlsSettings {
                     initial_covariance: m.rls.initial_covariance,
                     noise: m.rls.noise,

@@ -2,7 +2,8 @@
 //! time and whenever the state changes.
 
 use super::{round, round_opt, ser_time};
-use crate::calib::{CalCounters, Calibrator};
+use crate::calib::disturbance::Disturbance;
+use crate::calib::{CalCounters, Calibrator, MagStatus};
 use crate::time::Timestamp;
 use serde::Serialize;
 use std::sync::Arc;
@@ -13,12 +14,15 @@ pub struct Cal {
     pub device: Arc<str>,
     #[serde(serialize_with = "ser_time")]
     pub time: Timestamp,
-    /// Which estimator produced it ("rls" is the paper's).
+    /// Which estimator produced it: "als" (default) or "rls" (the paper's).
     pub estimator: &'static str,
-    /// "calibrating" or "calibrated".
+    /// "calibrating", "calibrated" or "disturbed".
     pub state: &'static str,
     pub mag_st: &'static str,
-    /// Samples learned from, and refused.
+    /// Model stage: "sphere" (4 unknowns), "diagonal" (7), "full" (10).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stage: Option<&'static str>,
+    /// Samples learned from, and refused by reason.
     #[serde(flatten)]
     pub counters: CalCounters,
     /// Counts divided out before fitting.
@@ -34,12 +38,22 @@ pub struct Cal {
     pub h0: Option<[f64; 3]>,
     /// Fraction of field directions seen (24 bins).
     pub coverage: f64,
-    /// RMS misfit of recent samples to the fitted sphere, % of the field.
+    /// RMS misfit of recent samples to the fitted sphere, field units and %.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub residual: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub residual_pct: Option<f64>,
+    /// Predicted heading error from the calibration, 1σ, degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub heading_sigma_deg: Option<f64>,
+    /// Magnetometer noise in use, σ per axis, counts.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise_counts: Option<[f64; 3]>,
     /// Largest turn of a direction over the stability window, degrees.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub change_deg: Option<f64>,
+    /// "none", "low" or "high".
+    pub disturbance: Disturbance,
 }
 
 /// Significant digits kept for M and H0.
@@ -51,20 +65,23 @@ fn sig(x: f64, digits: i32) -> f64 {
 }
 
 impl Cal {
-    pub fn from_calibrator(device: Arc<str>, time: Timestamp, c: &Calibrator, field: f64) -> Cal {
+    pub fn from_calibrator(device: Arc<str>, time: Timestamp, c: &Calibrator) -> Cal {
         let status = c.status();
         let q = c.quality();
         let cur = c.current();
+        let field = c.field_strength();
         Cal {
             class: "CAL",
             device,
             time,
             estimator: c.estimator_name(),
             state: match status {
-                crate::calib::MagStatus::Normal => "calibrated",
-                crate::calib::MagStatus::Calibrating => "calibrating",
+                MagStatus::Normal => "calibrated",
+                MagStatus::Calibrating => "calibrating",
+                MagStatus::Low | MagStatus::High => "disturbed",
             },
             mag_st: status.letter(),
+            stage: q.stage.map(|s| s.name()),
             counters: c.counters(),
             scale_counts: c.scale_counts().map(|s| sig(s, 6)),
             field_strength: field,
@@ -74,8 +91,15 @@ impl Cal {
             }),
             h0: cur.map(|c| [0, 1, 2].map(|k| sig(c.h0[k], 7))),
             coverage: round(q.coverage, 3),
+            residual: q.residual_pct.map(|r| sig(r / 100.0 * field, 4)),
             residual_pct: round_opt(q.residual_pct, 4),
+            heading_sigma_deg: q
+                .heading_sigma_deg
+                .filter(|s| s.is_finite())
+                .map(|s| sig(s, 3)),
+            noise_counts: q.noise_counts.map(|n| n.map(|v| round(v, 2))),
             change_deg: round_opt(q.change_deg, 4),
+            disturbance: q.disturbance,
         }
     }
 }

@@ -1,0 +1,100 @@
+//! The calibrator's full state as saved across restarts: parameters,
+//! moments or covariance, stage, noise estimate, the raw-space memory, and
+//! metadata. Versioned; a file of another format is refused, not guessed at.
+
+use super::als::stage::Stage;
+use super::als::StagedAls;
+use super::disturbance::Detector;
+use super::noise::NoiseEstimator;
+use super::rls::{Mat9, PaperRls, RlsSettings};
+use super::{CalCounters, Calibration, EstimatorKind};
+use crate::calib::ellipsoid::Xi;
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// Bumped whenever the meaning of a field changes.
+pub const FORMAT: u32 = 1;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CalState {
+    pub format: u32,
+    pub estimator: EstimatorKind,
+    /// The device it was learned on.
+    pub device: String,
+    /// Sample time of the last update, ISO 8601.
+    pub saved: String,
+    pub scale_counts: f64,
+    pub field_strength: f64,
+    pub counters: CalCounters,
+    pub calibration: Option<SavedCalibration>,
+    pub stage: Option<Stage>,
+    pub sigma_deg: Option<f64>,
+    pub trusted: bool,
+    pub engine: EngineState,
+    /// Remembered raw points `[x, y, z, count]`, normalised.
+    pub cells: Vec<[f64; 4]>,
+    pub noise: NoiseEstimator,
+    pub detector: Detector,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SavedCalibration {
+    /// Rows, output units per count.
+    pub m: [[f64; 3]; 3],
+    /// Counts.
+    pub h0: [f64; 3],
+}
+
+impl SavedCalibration {
+    pub fn of(c: &Calibration) -> SavedCalibration {
+        SavedCalibration {
+            m: [0, 1, 2].map(|r| [0, 1, 2].map(|k| c.m[(r, k)])),
+            h0: [c.h0.x, c.h0.y, c.h0.z],
+        }
+    }
+
+    pub fn to_calibration(&self) -> Calibration {
+        Calibration {
+            m: Matrix3::from_fn(|r, k| self.m[r][k]),
+            h0: Vector3::from(self.h0),
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EngineState {
+    Rls {
+        settings: RlsSettings,
+        xi: Vec<f64>,
+        /// Row-major 9×9.
+        p: Vec<f64>,
+        samples: u64,
+    },
+    Als(StagedAls),
+}
+
+impl EngineState {
+    pub fn of_rls(r: &PaperRls) -> EngineState {
+        EngineState::Rls {
+            settings: r.settings,
+            xi: r.xi.iter().copied().collect(),
+            p: (0..81).map(|i| r.p[(i / 9, i % 9)]).collect(),
+            samples: r.samples,
+        }
+    }
+
+    /// The recursion back, if the arrays have the right sizes.
+    pub fn to_rls(settings: &RlsSettings, xi: &[f64], p: &[f64], samples: u64) -> Option<PaperRls> {
+        if xi.len() != 9 || p.len() != 81 {
+            return None;
+        }
+        let mut r = PaperRls::new(*settings);
+        r.xi = Xi::from_column_slice(xi);
+        r.p = Mat9::from_fn(|i, j| p[i * 9 + j]);
+        r.samples = samples;
+        Some(r)
+    }
+}

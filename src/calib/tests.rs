@@ -1,0 +1,140 @@
+use super::batch::BatchLs;
+use super::*;
+use nalgebra::Matrix3;
+
+/// Deterministic points spread over a sphere (golden-angle spiral).
+fn spiral(n: usize) -> impl Iterator<Item = Vector3<f64>> {
+    (0..n).map(move |i| {
+        let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+        let r = (1.0 - z * z).sqrt();
+        let phi = i as f64 * 2.399_963_229_728_653;
+        Vector3::new(r * phi.cos(), r * phi.sin(), z)
+    })
+}
+
+fn distorted(m_inv: &Matrix3<f64>, h0: &Vector3<f64>, field: f64, n: usize) -> Vec<Vector3<f64>> {
+    spiral(n).map(|u| m_inv * (u * field) + h0).collect()
+}
+
+fn cfg(estimator: EstimatorKind, field: f64) -> CalibratorConfig {
+    CalibratorConfig {
+        estimator,
+        field_strength: field,
+        ..CalibratorConfig::default()
+    }
+}
+
+#[test]
+fn recursion_matches_batch_least_squares() {
+    let m_inv = Matrix3::new(0.9, 0.04, 0.0, 0.04, 1.1, -0.03, 0.0, -0.03, 0.8);
+    let h0 = Vector3::new(120.0, -80.0, 40.0);
+    // a little deterministic "noise" so the fit is not exact
+    let data: Vec<_> = distorted(&m_inv, &h0, 500.0, 400)
+        .into_iter()
+        .enumerate()
+        .map(|(i, v)| {
+            v + Vector3::new(
+                (i as f64 * 1.3).sin(),
+                (i as f64 * 0.7).cos(),
+                (i as f64 * 2.9).sin(),
+            )
+        })
+        .collect();
+    let scale = 500.0;
+    let settings = RlsSettings::default();
+    let mut r = PaperRls::new(settings);
+    let mut b = BatchLs::default();
+    for v in &data {
+        r.update(&(v / scale));
+        b.add(&(v / scale));
+    }
+    let exact = b
+        .solve_with_prior(
+            &rls::unit_sphere(),
+            settings.noise,
+            settings.initial_covariance,
+        )
+        .unwrap();
+    let plain = b.solve().unwrap();
+    let rel = (r.xi - exact).norm() / exact.norm();
+    assert!(rel < 1e-7, "recursion vs batch-with-prior: {rel:e}");
+    let rel = (r.xi - plain).norm() / plain.norm();
+    assert!(rel < 1e-3, "recursion vs plain batch: {rel:e}");
+}
+
+#[test]
+fn noise_free_data_give_back_the_true_model() {
+    let m = Matrix3::new(1.25, 0.02, 0.0, 0.02, 1.2, 0.01, 0.0, 0.01, 1.3);
+    let m_inv = m.try_inverse().unwrap();
+    let h0 = Vector3::new(1000.0, 1000.0, 1000.0);
+    for est in [EstimatorKind::Rls, EstimatorKind::Als] {
+        let mut c = Calibrator::new(cfg(est, 557.3));
+        for (i, v) in distorted(&m_inv, &h0, 557.3, 2000).iter().enumerate() {
+            c.update(v, None, Timestamp(i as i64 * 100_000));
+        }
+        let cal = c.current().unwrap();
+        // RLS: exact but for its weak prior toward the unit sphere
+        assert!(
+            (cal.h0 - h0).norm() / h0.norm() < 1e-4,
+            "{est:?} {}",
+            cal.h0
+        );
+        assert!((cal.m - m).norm() / m.norm() < 2e-4, "{est:?} {}", cal.m);
+        let q = c.quality();
+        assert_eq!(q.coverage, 1.0);
+        assert!(q.residual_pct.unwrap() < 0.05, "{:?}", q.residual_pct);
+        assert_eq!(c.status(), MagStatus::Normal, "{est:?}");
+    }
+}
+
+#[test]
+fn staged_estimator_promotes_to_the_model_the_data_need() {
+    let cases = [
+        (Matrix3::identity() * 0.8, Stage::Sphere),
+        (
+            Matrix3::from_diagonal(&Vector3::new(0.9, 1.1, 1.0)),
+            Stage::Diagonal,
+        ),
+        (
+            Matrix3::new(0.95, 0.05, -0.04, 0.05, 1.05, 0.04, -0.04, 0.04, 1.0),
+            Stage::Full,
+        ),
+    ];
+    for (m_inv, want) in cases {
+        let mut c = Calibrator::new(cfg(EstimatorKind::Als, 1.0));
+        c.cfg.noise_counts = Some(0.0);
+        for (i, v) in distorted(&m_inv, &Vector3::new(40.0, -30.0, 20.0), 500.0, 3000)
+            .iter()
+            .enumerate()
+        {
+            c.update(v, None, Timestamp(i as i64 * 100_000));
+        }
+        assert_eq!(c.quality().stage, Some(want), "{m_inv}");
+    }
+}
+
+#[test]
+fn bad_readings_are_refused_and_counted() {
+    let mut c = Calibrator::new(CalibratorConfig::default());
+    assert_eq!(
+        c.update(&Vector3::new(f64::NAN, 1.0, 1.0), None, Timestamp(0)),
+        None
+    );
+    assert_eq!(c.update(&Vector3::zeros(), None, Timestamp(0)), None);
+    assert_eq!(c.counters().rejected_invalid, 2);
+    assert_eq!(c.counters().learned, 0);
+    assert_eq!(c.scale_counts(), None);
+}
+
+#[test]
+fn a_circle_alone_never_counts_as_calibrated() {
+    for est in [EstimatorKind::Rls, EstimatorKind::Als] {
+        let mut c = Calibrator::new(cfg(est, 1.0));
+        for i in 0..3000 {
+            let a = (i as f64 * 3.0).to_radians();
+            let v = Vector3::new(300.0 * a.cos() + 50.0, 300.0 * a.sin(), -400.0);
+            c.update(&v, Some(&Vector3::z()), Timestamp(i * 100_000));
+            assert_eq!(c.status(), MagStatus::Calibrating, "{est:?} at {i}");
+        }
+    }
+}
