@@ -54,6 +54,7 @@ pub struct Pipeline {
     calibrator: Calibrator,
     samples: Vec<Sample>,
     last_cal: Option<(Timestamp, MagStatus)>,
+    last_time: Option<Timestamp>,
     n_samples: u64,
 }
 
@@ -69,6 +70,7 @@ impl Pipeline {
             assembler: crate::assembler::Assembler::new(),
             samples: Vec::new(),
             last_cal: None,
+            last_time: None,
             n_samples: 0,
         }
     }
@@ -107,6 +109,7 @@ impl Pipeline {
     /// One assembled sample through calibration and heading.
     pub fn process(&mut self, s: &Sample, out: &mut Vec<Record>) {
         self.n_samples += 1;
+        self.last_time = Some(s.time);
         let mag = s
             .mag_raw
             .and_then(|raw| self.calibrator.update(&raw, s.accel_g.as_ref(), s.time));
@@ -142,6 +145,19 @@ impl Pipeline {
                 &self.calibrator,
             ))));
         }
+    }
+
+    /// The calibration state to save, stamped with the last sample's time.
+    pub fn calibration_state(&self) -> Option<crate::calib::state::CalState> {
+        self.calibrator.snapshot(&self.cfg.device, self.last_time?)
+    }
+
+    /// Continues from a saved calibration state.
+    pub fn restore_calibration(
+        &mut self,
+        st: &crate::calib::state::CalState,
+    ) -> Result<(), String> {
+        self.calibrator.restore(st)
     }
 
     pub fn calibrator(&self) -> &Calibrator {

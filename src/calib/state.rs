@@ -2,7 +2,7 @@
 //! moments or covariance, stage, noise estimate, the raw-space memory, and
 //! metadata. Versioned; a file of another format is refused, not guessed at.
 
-use super::als::stage::Stage;
+use super::als::params::Stage;
 use super::als::StagedAls;
 use super::disturbance::Detector;
 use super::noise::NoiseEstimator;

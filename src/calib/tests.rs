@@ -138,3 +138,45 @@ fn a_circle_alone_never_counts_as_calibrated() {
         }
     }
 }
+
+#[test]
+fn a_snapshot_restores_to_the_same_behaviour() {
+    let m_inv = Matrix3::new(0.95, 0.05, -0.04, 0.05, 1.05, 0.04, -0.04, 0.04, 1.0);
+    let data = distorted(&m_inv, &Vector3::new(400.0, -300.0, 200.0), 5000.0, 3000);
+    for est in [EstimatorKind::Rls, EstimatorKind::Als] {
+        let mut a = Calibrator::new(cfg(est, 1.0));
+        for (i, v) in data[..2000].iter().enumerate() {
+            a.update(v, Some(&Vector3::z()), Timestamp(i as i64 * 100_000));
+        }
+        let st = a.snapshot("dev", Timestamp(0)).unwrap();
+        // through the file format and back
+        let text = serde_json::to_string(&st).unwrap();
+        let st: state::CalState = serde_json::from_str(&text).unwrap();
+        let mut b = Calibrator::new(cfg(est, 1.0));
+        b.restore(&st).unwrap();
+        assert_eq!(b.current(), a.current(), "{est:?}");
+        assert_eq!(b.counters(), a.counters());
+        for (i, v) in data[2000..].iter().enumerate() {
+            let t = Timestamp((2000 + i) as i64 * 100_000);
+            assert_eq!(
+                a.update(v, Some(&Vector3::z()), t),
+                b.update(v, Some(&Vector3::z()), t),
+                "{est:?} at {i}"
+            );
+        }
+        assert_eq!(b.current(), a.current());
+    }
+}
+
+#[test]
+fn a_snapshot_of_another_estimator_or_format_is_refused() {
+    let mut a = Calibrator::new(cfg(EstimatorKind::Rls, 1.0));
+    a.update(&Vector3::new(1.0, 2.0, 3.0), None, Timestamp(0));
+    let mut st = a.snapshot("dev", Timestamp(0)).unwrap();
+    let mut b = Calibrator::new(cfg(EstimatorKind::Als, 1.0));
+    assert!(b.restore(&st).unwrap_err().contains("rls"));
+    st.format = 99;
+    let mut c = Calibrator::new(cfg(EstimatorKind::Rls, 1.0));
+    assert!(c.restore(&st).unwrap_err().contains("99"));
+    assert!(c.current().is_none());
+}

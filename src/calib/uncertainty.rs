@@ -11,25 +11,28 @@
 //! squares over directions, and the worst probe is reported. Cheap enough to
 //! run once a second; it needs no derivative of the matrix square root.
 
-use super::als::stage::{quadric, StageFit};
+use super::als::params::{quadric, U};
 use crate::attitude::heading_deg;
 use crate::eval::angle_diff_deg;
+use nalgebra::DMatrix;
 use nalgebra::{Rotation3, Unit, Vector3};
 
 /// Tilt of the extra probes, radians.
 const PROBE_TILT_RAD: f64 = 10.0 * std::f64::consts::PI / 180.0;
 
-/// The heading σ (degrees) that the uncertainty of `fit` implies, for a
-/// vehicle whose accelerometer reads `up` and whose field (body, output
-/// units) is `b`. Infinity when the data do not pin the stage down.
+/// The heading σ (degrees) that parameters `u` with covariance `cov` imply,
+/// for a vehicle whose accelerometer reads `up` and whose field (body,
+/// output units) is `b`. Infinity when a one-σ change of the parameters is
+/// no ellipsoid at all.
 pub fn heading_sigma_deg(
-    fit: &StageFit,
+    u: &U,
+    cov: &DMatrix<f64>,
     scale: f64,
     field: f64,
     up: &Vector3<f64>,
     b: &Vector3<f64>,
 ) -> f64 {
-    let Ok(nominal) = quadric(&fit.u).to_calibration(scale, field) else {
+    let Ok(nominal) = quadric(u).to_calibration(scale, field) else {
         return f64::INFINITY;
     };
     let Some(up) = Unit::try_new(*up, 1e-9) else {
@@ -60,7 +63,7 @@ pub fn heading_sigma_deg(
         }
     }
     // One standard deviation along each principal direction.
-    let eig = fit.cov.clone().symmetric_eigen();
+    let eig = cov.clone().symmetric_eigen();
     if eig.eigenvalues.iter().any(|l| !l.is_finite()) {
         return f64::INFINITY;
     }
@@ -68,14 +71,13 @@ pub fn heading_sigma_deg(
     let l = nalgebra::DMatrix::from_fn(n, n, |i, j| {
         eig.eigenvectors[(i, j)] * eig.eigenvalues[j].max(0.0).sqrt()
     });
-    let free = fit.stage.free();
     let mut var = vec![0.0; probes.len()];
-    for j in 0..free.len() {
-        let mut plus = fit.u;
-        let mut minus = fit.u;
-        for (i, &p) in free.iter().enumerate() {
-            plus[p] += l[(i, j)];
-            minus[p] -= l[(i, j)];
+    for j in 0..n {
+        let mut plus = *u;
+        let mut minus = *u;
+        for i in 0..n {
+            plus[i] += l[(i, j)];
+            minus[i] -= l[(i, j)];
         }
         let (Ok(cp), Ok(cm)) = (
             quadric(&plus).to_calibration(scale, field),

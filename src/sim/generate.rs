@@ -41,7 +41,9 @@ pub fn generate(sc: &Scenario, seed: u64) -> Vec<SimSample> {
             let r = sc.motion.body_to_enu(t_s);
             let (heading_deg, pitch_deg, roll_deg) = heading_pitch_roll_deg(&r);
             let mheading_deg = (heading_deg - decl).rem_euclid(360.0);
-            let h_body = r.transpose() * sc.field_enu;
+            let disturbed = sc.disturbance.filter(|d| t_s >= d.start_s && t_s < d.end_s);
+            let field = sc.field_enu * disturbed.map_or(1.0, |d| d.factor);
+            let h_body = r.transpose() * field;
             let raw = sc.m_inv * h_body + sc.h0 + noise3(&mut rng, sc.mag_noise);
             let counts =
                 (raw * sc.counts_per_unit).map(|v| v.round().clamp(-32768.0, 32767.0) as i16);

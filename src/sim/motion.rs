@@ -22,6 +22,44 @@ pub enum Motion {
     /// A smooth tumble through most orientations (sums of sinusoids), for
     /// the general case: pitch within ±55°, roll through ±160°, yaw turning.
     Tumble,
+    /// Driving: turns at realistic yaw rates between straight stretches
+    /// (`DRIVE_LEGS`, repeated), pitch and roll within ±`tilt_deg` (slow
+    /// sinusoids: road grade, camber).
+    Drive { tilt_deg: f64 },
+}
+
+/// A drive's legs: (seconds, yaw rate °/s counter-clockwise). One lap takes
+/// 120 s and turns through every heading.
+pub const DRIVE_LEGS: [(f64, f64); 12] = [
+    (10.0, 0.0),
+    (6.0, 15.0),
+    (12.0, 0.0),
+    (6.0, -20.0),
+    (8.0, 0.0),
+    (9.0, 20.0),
+    (15.0, 0.0),
+    (12.0, -15.0),
+    (10.0, 0.0),
+    (8.0, 25.0),
+    (14.0, 0.0),
+    (10.0, -18.0),
+];
+
+fn drive_yaw_deg(t_s: f64) -> f64 {
+    let lap: f64 = DRIVE_LEGS.iter().map(|l| l.0).sum();
+    let per_lap: f64 = DRIVE_LEGS.iter().map(|l| l.0 * l.1).sum();
+    let laps = (t_s / lap).floor();
+    let mut yaw = laps * per_lap;
+    let mut t = t_s - laps * lap;
+    for (d, r) in DRIVE_LEGS {
+        let dt = t.min(d);
+        yaw += r * dt;
+        t -= dt;
+        if t <= 0.0 {
+            break;
+        }
+    }
+    yaw
 }
 
 /// Table 1 of the paper (section 3.1), columns read as [pitch, roll, yaw].
@@ -75,6 +113,14 @@ impl Motion {
                     55.0 * w(41.0).sin(),
                     160.0 * (w(29.0) + 0.5).sin(),
                     12.0 * t_s + 30.0 * w(53.0).sin(),
+                ]
+            }
+            Motion::Drive { tilt_deg } => {
+                let w = |period: f64| std::f64::consts::TAU * t_s / period;
+                [
+                    tilt_deg * w(23.0).sin(),
+                    tilt_deg * (w(13.0) + 1.0).sin(),
+                    drive_yaw_deg(t_s),
                 ]
             }
         }
@@ -139,6 +185,19 @@ mod tests {
         assert!((h - 330.0).abs() < 1e-9, "{h}");
         assert!((p - 10.0).abs() < 1e-9, "{p}");
         assert!((r - 20.0).abs() < 1e-9, "{r}");
+    }
+
+    #[test]
+    fn a_drive_lap_turns_through_every_heading_with_small_tilts() {
+        let m = Motion::Drive { tilt_deg: 3.0 };
+        let mut seen = [false; 36];
+        for k in 0..1200 {
+            let t = k as f64 * 0.1;
+            let (h, p, r) = heading_pitch_roll_deg(&m.body_to_enu(t));
+            assert!(p.abs() <= 3.0 + 1e-9 && r.abs() <= 3.0 + 1e-9);
+            seen[(h / 10.0) as usize % 36] = true;
+        }
+        assert!(seen.iter().all(|&s| s), "{seen:?}");
     }
 
     #[test]

@@ -33,9 +33,19 @@ pub struct Scenario {
     pub start: Timestamp,
     /// Whether the module sends its time (0x50) with every sample.
     pub send_time: bool,
+    /// A magnetic disturbance: from `start_s` to `end_s` the field is
+    /// multiplied by `factor` (a truck alongside, a steel bridge).
+    pub disturbance: Option<FieldDisturbance>,
 }
 
-pub const NAMES: &[&str] = &["paper", "tumble"];
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FieldDisturbance {
+    pub start_s: f64,
+    pub end_s: f64,
+    pub factor: f64,
+}
+
+pub const NAMES: &[&str] = &["paper", "aniso", "tumble", "yaw", "disturb"];
 
 impl Scenario {
     /// Section 3.1 of the paper: IGRF field at Harbin, 10 Hz for 200 s,
@@ -56,6 +66,46 @@ impl Scenario {
             motion: Motion::EulerRates(paper_table1()),
             start: Timestamp::from_civil(2026, 1, 1, 0, 0, 0, 0).unwrap_or_default(),
             send_time: true,
+            disturbance: None,
+        }
+    }
+
+    /// The paper's motion with a realistic, anisotropic soft iron (a few
+    /// percent off the diagonal) and a mid-European field (inclination
+    /// about 65°): where the plain method's slow convergence shows most.
+    pub fn aniso() -> Scenario {
+        Scenario {
+            name: "aniso",
+            field_enu: Vector3::new(12.0, 200.0, -440.0),
+            m_inv: Matrix3::new(1.05, 0.04, -0.03, 0.04, 0.93, 0.05, -0.03, 0.05, 1.10),
+            h0: Vector3::new(80.0, -120.0, 60.0),
+            ..Scenario::paper()
+        }
+    }
+
+    /// Two minutes of driving (turns up to 25°/s, tilts within ±3°) with
+    /// the `aniso` sensor and field, meant to follow it: what a car does
+    /// after the calibration was restored from disk.
+    pub fn yaw() -> Scenario {
+        Scenario {
+            name: "yaw",
+            duration_s: 120.0,
+            motion: Motion::Drive { tilt_deg: 3.0 },
+            start: Timestamp::from_civil(2026, 1, 2, 8, 0, 0, 0).unwrap_or_default(),
+            ..Scenario::aniso()
+        }
+    }
+
+    /// The tumble with the field 30 % stronger for 3 s at t = 150 s.
+    pub fn disturb() -> Scenario {
+        Scenario {
+            name: "disturb",
+            disturbance: Some(FieldDisturbance {
+                start_s: 150.0,
+                end_s: 153.0,
+                factor: 1.3,
+            }),
+            ..Scenario::tumble()
         }
     }
 
@@ -75,7 +125,10 @@ impl Scenario {
     pub fn by_name(name: &str) -> Option<Scenario> {
         match name {
             "paper" => Some(Scenario::paper()),
+            "aniso" => Some(Scenario::aniso()),
             "tumble" => Some(Scenario::tumble()),
+            "yaw" => Some(Scenario::yaw()),
+            "disturb" => Some(Scenario::disturb()),
             _ => None,
         }
     }

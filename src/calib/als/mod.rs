@@ -1,44 +1,41 @@
 //! The default estimator: staged, noise-bias-compensated least squares.
 //!
 //! Samples go into [`moments::Moments`] (35 running sums, O(1) memory). Once
-//! a second every stage is fitted from the noise-corrected moments, and each
-//! gets a predicted heading error: the spread its covariance implies
-//! ([`crate::calib::uncertainty`]) combined with what the stage cannot
-//! explain (its model misfit, which the correction measures without the
-//! noise). The stage with the smallest predicted error is used; a stage is
-//! promoted only when the data determine it and demoted when they stop to.
-//! Weakly observed parameters (the vertical ones under yaw-only driving)
-//! stay where the moments already put them, restored ones included.
+//! a second the model is fitted from the noise-corrected moments, at the
+//! stage the data determine ([`fit`]). The predicted heading error combines
+//! the spread the full model's posterior covariance implies
+//! ([`crate::calib::uncertainty`]) with what the stage cannot explain (its
+//! misfit to the noise-free data, which the correction measures).
 
+pub mod fit;
 pub mod moments;
-pub mod stage;
+pub mod params;
 
-use super::ellipsoid::Quadric;
 use super::uncertainty::heading_sigma_deg;
 use super::Calibration;
+use fit::Prior;
 use moments::Moments;
 use nalgebra::Vector3;
-use stage::{fit, quadric, Stage, U};
+use params::{quadric, Stage, U};
 
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AlsSettings {
     /// Weight kept per new sample, (0, 1]; 1 = no forgetting.
     pub forgetting: f64,
-    /// Ridge toward the last calibration, relative to the data's weight.
-    pub ridge: f64,
     /// Samples learned per cell of raw space before more are duplicates.
     pub duplicate_cap: u32,
     /// Heading error (radians) per unit of relative model misfit.
     pub model_gain: f64,
+    pub prior: Prior,
 }
 
 impl Default for AlsSettings {
     fn default() -> AlsSettings {
         AlsSettings {
             forgetting: 1.0,
-            ridge: 1e-9,
             duplicate_cap: 32,
             model_gain: 2.0,
+            prior: Prior::default(),
         }
     }
 }
@@ -52,7 +49,7 @@ pub struct Solution {
     pub sigma_deg: f64,
     pub sigma_cov_deg: f64,
     pub sigma_model_deg: f64,
-    /// Relative radial misfit the stage cannot explain.
+    /// Relative radial misfit the model cannot explain.
     pub model_misfit: f64,
 }
 
@@ -60,17 +57,18 @@ pub struct Solution {
 pub struct StagedAls {
     pub settings: AlsSettings,
     pub moments: Moments,
+    /// Residual variance per sample of the last fit.
+    pub residual_var: f64,
+    /// The stage in use.
     pub stage: Option<Stage>,
 }
-
-/// A new stage must beat the current one by this factor to replace it.
-const HYSTERESIS: f64 = 0.8;
 
 impl StagedAls {
     pub fn new(settings: AlsSettings) -> StagedAls {
         StagedAls {
             settings,
             moments: Moments::default(),
+            residual_var: 0.0,
             stage: None,
         }
     }
@@ -79,15 +77,15 @@ impl StagedAls {
         self.moments.add(h, self.settings.forgetting);
     }
 
-    /// Fits every stage and picks one. `var` is the noise variance per axis
-    /// in normalised units; `prior` the parameters weak directions lean to;
-    /// `up` and `raw_now` (counts) place the probes of the heading error.
+    /// Fits the model. `var` is the noise variance per axis in normalised
+    /// units; `prior_u` the parameters undetermined ones lean to; `up` and
+    /// `raw_now` (counts) place the probes of the heading error.
     pub fn solve(
         &mut self,
         var: &[f64; 3],
         scale: f64,
         field: f64,
-        prior: &U,
+        prior_u: &U,
         up: &Vector3<f64>,
         raw_now: &Vector3<f64>,
     ) -> Option<Solution> {
@@ -95,69 +93,56 @@ impl StagedAls {
             return None;
         }
         let psi = self.moments.psi(var);
-        // quantisation of integer counts: 1/12 count² per axis
-        let floor = (var.iter().sum::<f64>() / 3.0) + 1.0 / (12.0 * scale * scale);
         let psi_raw = self.moments.psi(&[0.0; 3]);
-        let mut best: Option<Solution> = None;
-        let mut current: Option<Solution> = None;
-        for st in Stage::ALL {
-            let Some(f) = fit(
-                st,
-                &psi,
-                &psi_raw,
-                self.moments.weight,
-                prior,
-                self.settings.ridge,
-                floor,
-            ) else {
-                continue;
-            };
-            let Ok(cal) = quadric(&f.u).to_calibration(scale, field) else {
-                continue;
-            };
-            let b = cal.apply(raw_now);
-            let sigma_cov_deg = heading_sigma_deg(&f, scale, field, up, &b);
-            let sigma_model_deg = (self.settings.model_gain * f.model_misfit).to_degrees();
-            let s = Solution {
-                stage: st,
-                calibration: cal,
-                sigma_deg: sigma_cov_deg.hypot(sigma_model_deg),
-                sigma_cov_deg,
-                sigma_model_deg,
-                model_misfit: f.model_misfit,
-            };
-            if !s.sigma_deg.is_finite() {
-                continue;
-            }
-            if Some(st) == self.stage {
-                current = Some(s.clone());
-            }
-            if best.as_ref().is_none_or(|b| s.sigma_deg < b.sigma_deg) {
-                best = Some(s);
-            }
-        }
-        let chosen = match (current, best) {
-            (Some(c), Some(b)) if b.sigma_deg >= HYSTERESIS * c.sigma_deg => Some(c),
-            (_, b) => b,
-        };
-        if let Some(c) = &chosen {
-            self.stage = Some(c.stage);
-        }
-        chosen
+        // quantisation of integer counts: 1/12 count² per axis
+        let noise = var.iter().sum::<f64>() / 3.0 + 1.0 / (12.0 * scale * scale);
+        let p = &self.settings.prior;
+        let w = self.moments.weight;
+        let all = fit::free(Stage::Full);
+        let map = fit::fit(&psi, &psi_raw, w, prior_u, p, all, self.residual_var, noise);
+        // Early on the full model may not even be an ellipsoid: then the
+        // sphere is all there is, and its error cannot be bounded yet.
+        let stage = map
+            .as_ref()
+            .map_or(Stage::Sphere, |m| fit::choose_stage(m, p, self.stage));
+        let f = fit::fit(
+            &psi,
+            &psi_raw,
+            w,
+            prior_u,
+            p,
+            fit::free(stage),
+            self.residual_var,
+            noise,
+        )?;
+        self.residual_var = f.residual_var;
+        self.stage = Some(stage);
+        let calibration = quadric(&f.u).to_calibration(scale, field).ok()?;
+        let b = calibration.apply(raw_now);
+        let sigma_cov_deg = map.as_ref().map_or(f64::INFINITY, |m| {
+            heading_sigma_deg(&f.u, &m.cov, scale, field, up, &b)
+        });
+        let sigma_model_deg = (self.settings.model_gain * f.model_misfit).to_degrees();
+        Some(Solution {
+            stage,
+            calibration,
+            sigma_deg: sigma_cov_deg.hypot(sigma_model_deg),
+            sigma_cov_deg,
+            sigma_model_deg,
+            model_misfit: f.model_misfit,
+        })
     }
 
-    /// The prior parameters for a calibration (or the unit sphere).
+    /// The prior's centre: the shape of a sphere, the offsets of the last
+    /// calibration (or of the unit sphere at the origin).
     pub fn prior_of(cal: Option<&Calibration>, scale: f64, field: f64) -> U {
-        cal.and_then(|c| stage::u_of(c, scale, field))
-            .unwrap_or_else(|| {
-                let mut u = U::zeros();
-                u[8] = -1.0;
-                u
-            })
+        let mut u = U::zeros();
+        u[8] = -1.0;
+        if let Some(c) = cal.and_then(|c| params::u_of(c, scale, field)) {
+            for j in 5..9 {
+                u[j] = c[j];
+            }
+        }
+        u
     }
-}
-
-/// The quadric of a parameter vector (re-exported for tests and tools).
-pub fn quadric_of(u: &U) -> Quadric {
-    quadric(u)
 }
