@@ -41,7 +41,7 @@ const DIP_WEIGHT: f64 = 0.01;
 /// Undisturbed samples before the dip test starts.
 const DIP_MIN_SAMPLES: u32 = 50;
 
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Detector {
     #[serde(skip)]
     state: Option<Disturbance>,
@@ -49,17 +49,6 @@ pub struct Detector {
     calm: u32,
     pub dip_ref_deg: Option<f64>,
     dip_n: u32,
-}
-
-impl Default for Detector {
-    fn default() -> Detector {
-        Detector {
-            state: None,
-            calm: 0,
-            dip_ref_deg: None,
-            dip_n: 0,
-        }
-    }
 }
 
 impl Detector {

@@ -160,6 +160,8 @@ pub struct Quality {
     pub disturbance: Disturbance,
 }
 
+/// One per calibrator: the size difference between variants costs nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
 enum Engine {
     Rls(PaperRls),

@@ -63,6 +63,8 @@ impl SavedCalibration {
     }
 }
 
+/// One per saved state: the size difference between variants costs nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum EngineState {

@@ -67,12 +67,12 @@ impl Moments {
     pub fn add(&mut self, h: &Vector3<f64>, keep: f64) {
         let pw = |v: f64| [1.0, v, v * v, v * v * v, v * v * v * v];
         let (px, py, pz) = (pw(h.x), pw(h.y), pw(h.z));
-        for a in 0..5 {
-            for b in 0..5 - a {
-                let xy = px[a] * py[b];
-                for c in 0..5 - a - b {
+        for (a, xa) in px.iter().enumerate() {
+            for (b, yb) in py.iter().enumerate().take(5 - a) {
+                let xy = xa * yb;
+                for (c, zc) in pz.iter().enumerate().take(5 - a - b) {
                     let s = &mut self.s[a][b][c];
-                    *s = *s * keep + xy * pz[c];
+                    *s = *s * keep + xy * zc;
                 }
             }
         }
