@@ -56,6 +56,7 @@ pub struct Pipeline {
     calibrator: Calibrator,
     samples: Vec<Sample>,
     last_cal: Option<(Timestamp, MagStatus)>,
+    last_time: Option<Timestamp>,
     n_samples: u64,
     implausible: u64,
 }
@@ -72,6 +73,7 @@ impl Pipeline {
             assembler: crate::assembler::Assembler::new(),
             samples: Vec::new(),
             last_cal: None,
+            last_time: None,
             n_samples: 0,
             implausible: 0,
         }
@@ -119,12 +121,13 @@ impl Pipeline {
     /// One assembled sample through calibration and heading.
     pub fn process(&mut self, s: &Sample, out: &mut Vec<Record>) {
         self.n_samples += 1;
+        self.last_time = Some(s.time);
         let mut checked = s.clone();
         self.implausible += crate::plausible::sanitize(&mut checked);
         let s = &checked;
         let mag = s
             .mag_raw
-            .and_then(|raw| self.calibrator.update(&raw, s.time));
+            .and_then(|raw| self.calibrator.update(&raw, s.accel_g.as_ref(), s.time));
         let status = self.calibrator.status();
         let mut att = Att::new(self.cfg.device.clone(), s.time, status.letter());
         if let Some(a) = &s.accel_g {
@@ -155,9 +158,21 @@ impl Pipeline {
                 self.cfg.device.clone(),
                 s.time,
                 &self.calibrator,
-                self.cfg.calibrator.field_strength,
             ))));
         }
+    }
+
+    /// The calibration state to save, stamped with the last sample's time.
+    pub fn calibration_state(&self) -> Option<crate::calib::state::CalState> {
+        self.calibrator.snapshot(&self.cfg.device, self.last_time?)
+    }
+
+    /// Continues from a saved calibration state.
+    pub fn restore_calibration(
+        &mut self,
+        st: &crate::calib::state::CalState,
+    ) -> Result<(), String> {
+        self.calibrator.restore(st)
     }
 
     pub fn calibrator(&self) -> &Calibrator {

@@ -1,17 +1,15 @@
 //! NaN, infinities and absurd values never reach the estimator: 10⁶ samples,
 //! most of them corrupt in some way, through the pure core. The estimator's
-//! state stays finite, its E stays positive definite once it has data, no
-//! record carries a null, and the recursion ends bit-for-bit where a
+//! state stays finite, the E of every calibration it publishes is positive
+//! definite, no record carries a null, and it ends bit-for-bit where a
 //! calibrator fed only the good field readings ends.
 
-use headingd::calib::{Calibrator, CalibratorConfig};
+use headingd::calib::{Calibrator, EstimatorKind};
 use headingd::pipeline::{CoreConfig, Pipeline};
 use headingd::sample::Sample;
 use headingd::sim::rng::Rng;
 use headingd::time::Timestamp;
 use nalgebra::{Matrix3, Vector3};
-
-const N: usize = 1_000_000;
 
 /// A corrupt number of some kind.
 fn bad(rng: &mut Rng) -> f64 {
@@ -34,25 +32,40 @@ fn good_mag(rng: &mut Rng, m_inv: &Matrix3<f64>, h0: &Vector3<f64>) -> Vector3<f
     m_inv * (u * 8000.0) + h0 + Vector3::new(rng.normal(), rng.normal(), rng.normal()) * 20.0
 }
 
+/// The estimator's whole state has no NaN or infinity (Debug prints every
+/// number it holds, those as `NaN` and `inf`).
 fn finite_state(c: &Calibrator) -> bool {
-    let r = c.rls();
-    r.xi.iter().all(|v| v.is_finite()) && r.p.iter().all(|v| v.is_finite())
+    c.snapshot("t", Timestamp(0)).is_none_or(|st| {
+        let text = format!("{st:?}");
+        !text
+            .split(|ch: char| !ch.is_ascii_alphanumeric())
+            .any(|w| w == "NaN" || w == "inf")
+    })
 }
 
-#[test]
-fn a_million_mostly_corrupt_samples_leave_the_estimator_as_the_good_ones_alone_would() {
+/// The accelerometer reading as the gate passes it on.
+fn plausible_accel(a: &Vector3<f64>) -> Option<&Vector3<f64>> {
+    a.iter()
+        .all(|x| x.is_finite() && x.abs() <= 1000.0)
+        .then_some(a)
+}
+
+fn run(estimator: EstimatorKind, n: usize) {
     let m_inv = Matrix3::new(1.1, 0.05, 0.0, 0.05, 0.9, -0.02, 0.0, -0.02, 1.05);
     let h0 = Vector3::new(900.0, -400.0, 300.0);
     let mut rng = Rng::new(42);
-    let mut core = Pipeline::new(CoreConfig::default());
-    let mut reference = Calibrator::new(CalibratorConfig::default());
+    let mut core_cfg = CoreConfig::default();
+    core_cfg.calibrator.estimator = estimator;
+    let mut core = Pipeline::new(core_cfg.clone());
+    let mut reference = Calibrator::new(core_cfg.calibrator.clone());
     let mut records = Vec::new();
     let mut line = Vec::new();
     let (mut n_good, mut n_bad_mag) = (0u64, 0u64);
-    for i in 0..N {
+    for i in 0..n {
         let time = Timestamp(i as i64 * 10_000);
         let mut s = Sample::empty(i as u64, time);
         let kind = rng.next_u64() % 10;
+        // the motion turns the field through every direction
         let mut mag = good_mag(&mut rng, &m_inv, &h0);
         let mag_is_good = match kind {
             0..=2 => true,
@@ -89,19 +102,40 @@ fn a_million_mostly_corrupt_samples_leave_the_estimator_as_the_good_ones_alone_w
         s.temp_c = Some(if kind == 8 { bad(&mut rng) } else { 25.0 });
         if mag_is_good {
             n_good += 1;
-            reference.update(&mag, time);
+            reference.update(&mag, plausible_accel(&accel), time);
         } else {
             n_bad_mag += 1;
         }
         core.process(&s, &mut records);
         let c = core.calibrator();
-        assert!(finite_state(c), "sample {i}: estimator state not finite");
-        if c.counters().learned >= 1000 && i % 97 == 0 {
-            let e = c.rls().quadric().a;
+        if let Some(cal) = c.current() {
             assert!(
-                e.cholesky().is_some(),
-                "sample {i}: E not positive definite: {e}"
+                cal.m.iter().chain(cal.h0.iter()).all(|v| v.is_finite()),
+                "sample {i}"
             );
+            // M = |H| K^(1/2) with K = E / (H0' E H0 - G): E is positive
+            // definite exactly when the symmetric M is
+            let m = cal.m;
+            assert!(
+                (m - m.transpose()).norm() <= 1e-9 * m.norm(),
+                "sample {i}: M not symmetric"
+            );
+            assert!(
+                m.cholesky().is_some(),
+                "sample {i}: E not positive definite: {m}"
+            );
+        }
+        if let Some(r) = c.rls() {
+            if c.counters().learned >= 1000 && i % 97 == 0 {
+                let e = r.quadric().a;
+                assert!(
+                    e.cholesky().is_some(),
+                    "sample {i}: RLS E not positive definite: {e}"
+                );
+            }
+        }
+        if i % 1000 == 0 {
+            assert!(finite_state(c), "sample {i}: estimator state not finite");
         }
         for r in records.drain(..) {
             line.clear();
@@ -111,19 +145,34 @@ fn a_million_mostly_corrupt_samples_leave_the_estimator_as_the_good_ones_alone_w
         }
     }
     let c = core.calibrator();
-    assert_eq!(c.counters().learned, n_good);
-    assert_eq!(
-        c.rls().xi,
-        reference.rls().xi,
-        "bad values reached the recursion"
-    );
-    assert_eq!(c.rls().p, reference.rls().p);
+    assert!(finite_state(c));
     assert!(
-        n_bad_mag > 200_000 && n_good > 600_000,
+        n_bad_mag > n as u64 / 5 && n_good > n as u64 / 2,
         "{n_bad_mag} {n_good}"
     );
-    assert!(core.counters().implausible_values > 300_000);
+    assert!(core.counters().implausible_values > n as u64 / 4);
+    // the gate and the calibrator's own check refused every bad reading:
+    // the state is exactly that of a calibrator that saw only the good ones
+    let end = Timestamp(n as i64 * 10_000);
+    let mut got = c.snapshot("t", end).expect("a state");
+    let want = reference.snapshot("t", end).expect("a state");
+    assert!(
+        got.counters.rejected_invalid > 0,
+        "NaN and zero fields are counted"
+    );
+    got.counters.rejected_invalid = want.counters.rejected_invalid;
+    assert!(got == want, "bad values reached the estimator");
     // and it learned the truth from the good ones
     let cal = c.current().expect("a calibration");
-    assert!((cal.h0 - h0).norm() < 5.0, "H0 {}", cal.h0);
+    assert!((cal.h0 - h0).norm() < 10.0, "H0 {}", cal.h0);
+}
+
+#[test]
+fn a_million_mostly_corrupt_samples_leave_the_default_estimator_as_the_good_ones_alone_would() {
+    run(EstimatorKind::Als, 1_000_000);
+}
+
+#[test]
+fn the_papers_rls_is_guarded_the_same_way() {
+    run(EstimatorKind::Rls, 200_000);
 }

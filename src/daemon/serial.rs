@@ -174,10 +174,7 @@ impl Reader<'_> {
             "device {} {}; calibration {}; {} client{}",
             self.tracker.state().name(),
             self.cfg.device_path.display(),
-            match self.pipeline.calibrator().status() {
-                crate::calib::MagStatus::Normal => "N (calibrated)",
-                crate::calib::MagStatus::Calibrating => "C (calibrating)",
-            },
+            self.pipeline.calibrator().status().letter(),
             clients,
             if clients == 1 { "" } else { "s" }
         )
