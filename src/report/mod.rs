@@ -5,6 +5,7 @@
 
 pub mod att;
 pub mod cal;
+pub mod fast_json;
 pub mod status;
 pub mod version;
 
@@ -26,7 +27,11 @@ impl Record {
     /// Appends the record and a newline to `out`.
     pub fn write_json(&self, out: &mut Vec<u8>) {
         let r = match self {
-            Record::Att(a) => serde_json::to_writer(&mut *out, a),
+            Record::Att(a) => {
+                // the per-sample record: serde_json's bytes, written by hand
+                fast_json::write_att(a, out);
+                Ok(())
+            }
             Record::Cal(c) => serde_json::to_writer(&mut *out, c),
         };
         // Serialising plain structs of numbers and strings into a Vec cannot
