@@ -96,7 +96,12 @@ pub fn scenario_config(sc: &Scenario, device: &Path, dir: &Path) -> Config {
         state_file: None,
         save_interval: Duration::from_secs(300),
         core,
-        service: crate::config::ServiceConfig::for_rate(sc.rate_hz),
+        service: crate::config::ServiceConfig {
+            // room for a client reading a fast-fed stream (speed 0) to lag
+            // by its client_queue records without skipping any
+            client_buffer_bytes: 4 << 20,
+            ..crate::config::ServiceConfig::for_rate(sc.rate_hz)
+        },
     }
 }
 

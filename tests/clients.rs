@@ -35,6 +35,7 @@ fn a_client_that_never_reads_costs_the_others_nothing() {
         let mut link = PtyLink::open(Some(&dir.0.join("imu0"))).unwrap();
         let mut cfg = scenario_config(&sc, link.path(), &dir.0);
         cfg.client_queue = 64; // small, so the stalled client falls behind soon
+        cfg.service.client_buffer_bytes = 65536; // the default bound
         cfg.client_timeout = Duration::from_secs(1); // and is dropped soon after
         let daemon = DaemonHandle::start(cfg.clone()).unwrap();
 

@@ -83,7 +83,8 @@ pub struct RawOutput {
     pub client_timeout_s: f64,
     /// Clients served at once; the next is refused with an ERROR line.
     pub max_clients: usize,
-    /// Kernel send buffer of each client socket, bytes.
+    /// Kernel send buffer of each client socket, and the most a slow
+    /// client may have pending in the daemon, bytes.
     pub client_buffer_bytes: usize,
     /// Group owning the socket file (mode 0660); absent = the daemon's own.
     pub socket_group: Option<String>,

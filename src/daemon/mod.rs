@@ -2,19 +2,23 @@
 //! socket fan-out to clients.
 //!
 //! ```text
-//!  serial thread: open ─► read ─► Timestamp::now() ─► Pipeline ─► JSON lines ─┐
-//!    (device state ─► STATUS lines, systemd STATUS=/WATCHDOG=1)              ▼
-//!  tokio: accept ─► one task per client ◄── broadcast (bounded, lagging clients skip)
+//!  serial thread: open ─► read ─► Timestamp::now() ─► Pipeline ─► JSON lines
+//!    (device state ─► STATUS lines, systemd STATUS=/WATCHDOG=1)      │ hub: non-blocking
+//!                                                                    ▼ send to each socket
+//!  tokio: accept ─► one task per client: reads its input, flushes what a full socket left
 //! ```
-//! The sensor path never waits for a client: `broadcast::send` does not block,
-//! a client that falls behind skips records (counted), and one whose socket
-//! stays full past a timeout is dropped.
+//! The sensor path never waits for a client: the hub's sends do not block,
+//! a client that falls behind skips whole records (counted) once its
+//! bounded pending buffer is full, and one whose socket stays full past a
+//! timeout is dropped. The usual case (clients keep up) costs one system
+//! call per client per line and no thread wake-up.
 //!
 //! Shutdown is ordered: stop reading (the serial thread finishes its last
 //! read and hands back the core, where the calibration is saved) → close the
 //! clients → remove the socket file.
 
 pub mod device;
+pub mod hub;
 pub mod notify;
 pub mod serial;
 pub mod server;
@@ -28,7 +32,7 @@ use server::ClientSettings;
 use stats::Stats;
 use std::io;
 use std::sync::{mpsc, Arc};
-use tokio::sync::{broadcast, watch};
+use tokio::sync::watch;
 
 /// One encoded NDJSON line, shared by every client.
 pub type Line = Arc<[u8]>;
@@ -41,7 +45,7 @@ pub struct DaemonHandle {
     stop_server: watch::Sender<bool>,
     server: tokio::task::JoinHandle<()>,
     settings: watch::Sender<ClientSettings>,
-    status: watch::Receiver<Line>,
+    hub: Arc<hub::Hub>,
     pub stats: Arc<Stats>,
     cfg: Config,
     socket_id: server::SocketId,
@@ -54,7 +58,6 @@ impl DaemonHandle {
     pub fn start(cfg: Config) -> io::Result<DaemonHandle> {
         let (listener, socket_id) = server::bind(&cfg.socket, cfg.service.socket_gid)?;
         let stats = Arc::new(Stats::default());
-        let (tx, _) = broadcast::channel::<Line>(cfg.client_queue);
         let first = {
             let mut b = Vec::new();
             Status::new(
@@ -63,15 +66,19 @@ impl DaemonHandle {
                 DeviceState::Opening,
             )
             .write_json(&mut b);
-            Line::from(b.as_slice())
+            b
         };
-        let (status_tx, status_rx) = watch::channel(first);
+        let hub = Arc::new(hub::Hub::new(
+            stats.clone(),
+            cfg.service.client_buffer_bytes,
+            cfg.client_queue,
+            first,
+        ));
         let (stop_server, stop_rx) = watch::channel(false);
         let (settings, settings_rx) = watch::channel(ClientSettings::of(&cfg));
         let server = tokio::spawn(server::accept_loop(
             listener,
-            tx.clone(),
-            status_rx.clone(),
+            hub.clone(),
             stop_rx,
             stats.clone(),
             settings_rx,
@@ -79,8 +86,7 @@ impl DaemonHandle {
         let (control, control_rx) = mpsc::channel();
         let serial = {
             let out = Outputs {
-                lines: tx,
-                status: status_tx,
+                hub: hub.clone(),
                 stats: stats.clone(),
             };
             let pipeline = Pipeline::new(cfg.core.clone());
@@ -97,7 +103,7 @@ impl DaemonHandle {
             stop_server,
             server,
             settings,
-            status: status_rx,
+            hub,
             stats,
             cfg,
             socket_id,
@@ -106,7 +112,7 @@ impl DaemonHandle {
 
     /// The newest STATUS line (what a client connecting now is sent).
     pub fn status(&self) -> Line {
-        self.status.borrow().clone()
+        Line::from(self.hub.status().as_slice())
     }
 
     /// Applies a new configuration without dropping clients: the device is
@@ -120,6 +126,8 @@ impl DaemonHandle {
             cfg.service.socket_gid = self.cfg.service.socket_gid;
         }
         self.settings.send_replace(ClientSettings::of(&cfg));
+        self.hub
+            .set_limits(cfg.service.client_buffer_bytes, cfg.client_queue);
         let _ = self.control.send(Control::Reload(Box::new(cfg.clone())));
         self.cfg = cfg;
     }

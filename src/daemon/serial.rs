@@ -3,8 +3,9 @@
 //! Opens the configured path (8N1, no flow control, exclusive: TIOCEXCL and
 //! an exclusive lock), reads with a short timeout (a timeout means "no
 //! data": it is when control messages and staleness are looked at), stamps
-//! each read with the host time, runs the pure core and hands the encoded
-//! lines to the broadcast channel, which never blocks.
+//! each read with the host time, runs the pure core and writes the encoded
+//! lines straight into the clients' sockets through the [`Hub`], which
+//! never blocks.
 //!
 //! End of file, a hang-up or any read error closes the port; the path is
 //! opened again with backoff ([`super::device::Backoff`]), by path, so a udev
@@ -13,9 +14,9 @@
 //! clients as a `STATUS` record and to systemd as `STATUS=`.
 
 use super::device::{self, Backoff, Complaints, Tracker};
+use super::hub::Hub;
 use super::notify::Notifier;
 use super::stats::Stats;
-use super::Line;
 use crate::config::Config;
 use crate::pipeline::Pipeline;
 use crate::report::{DeviceState, Status};
@@ -25,7 +26,6 @@ use std::io::{self, Read};
 use std::sync::mpsc;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-use tokio::sync::{broadcast, watch};
 
 /// Longest a read waits for data before control messages are looked at.
 const READ_TIMEOUT_MAX: Duration = Duration::from_millis(100);
@@ -41,10 +41,8 @@ pub enum Control {
 
 /// Where the serial thread's output goes.
 pub struct Outputs {
-    /// Every record and status line, to every client.
-    pub lines: broadcast::Sender<Line>,
-    /// The newest status line, for clients that connect later.
-    pub status: watch::Sender<Line>,
+    /// Every record and status line, straight to every client.
+    pub hub: Arc<Hub>,
     pub stats: Arc<Stats>,
 }
 
@@ -139,9 +137,7 @@ impl Reader<'_> {
         s.opens = self.opens;
         let mut buf = Vec::with_capacity(160);
         s.write_json(&mut buf);
-        let line = Line::from(buf.as_slice());
-        self.out.status.send_replace(line.clone());
-        let _ = self.out.lines.send(line);
+        self.out.hub.send_status(&buf);
         Stats::add(&self.out.stats.status_changes, 1);
         tracing::info!(
             device = %self.cfg.device_path.display(),
@@ -265,10 +261,10 @@ impl Reader<'_> {
                         line.clear();
                         r.write_json(&mut line);
                         Stats::add(&self.out.stats.records, 1);
-                        // no receivers is fine: nobody is listening right now
-                        let _ = self.out.lines.send(Line::from(line.as_slice()));
+                        self.out.hub.send(&line);
                     }
                 }
+                // serialport's timeout means "no data", not an error
                 Err(e)
                     if matches!(
                         e.kind(),

@@ -1,29 +1,31 @@
 //! The Unix socket: bind, accept, and one task per client.
 //!
 //! Each client first gets `VERSION`, then the newest `STATUS`, then every
-//! line from the broadcast channel. Client input is read and ignored as long
+//! line the serial thread sends through the [`Hub`] (written straight into
+//! the socket; this task only flushes what a full socket left pending). Client input is read and ignored as long
 //! as it looks like protocol text (gpsd clients send `?WATCH=...;`); binary
 //! garbage or an endless line closes that client alone. A client that lags
-//! skips records; one whose socket stays full for the configured timeout is
-//! dropped. At most `max_clients` are served; the next gets an `ERROR` line.
+//! skips whole records once its pending buffer is full; one whose socket
+//! stays full for the configured timeout is dropped. At most `max_clients` are served; the next gets an `ERROR` line.
 //!
 //! The socket file has mode 0660 (and the configured group) from the moment
 //! it appears at its path: it is bound under a temporary name, given its
 //! mode, then renamed into place.
 
+use super::hub::{Hub, Outlet, Take};
 use super::stats::Stats;
-use super::Line;
 use crate::report::Version;
 use std::io;
+use std::io::{Read, Write};
 use std::os::unix::fs::{MetadataExt, PermissionsExt};
 use std::os::unix::io::AsRawFd;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Duration;
-use tokio::io::AsyncReadExt;
-use tokio::net::unix::OwnedWriteHalf;
+use tokio::io::unix::AsyncFd;
+use tokio::io::Interest;
 use tokio::net::{UnixListener, UnixStream};
-use tokio::sync::{broadcast, watch};
+use tokio::sync::watch;
 
 /// Longest input line a client may send (gpsd commands are short).
 pub const MAX_INPUT_LINE: usize = 1024;
@@ -134,8 +136,7 @@ pub fn bind(path: &Path, gid: Option<u32>) -> io::Result<(UnixListener, SocketId
 
 pub async fn accept_loop(
     listener: UnixListener,
-    tx: broadcast::Sender<Line>,
-    status: watch::Receiver<Line>,
+    hub: Arc<Hub>,
     mut stop: watch::Receiver<bool>,
     stats: Arc<Stats>,
     settings: watch::Receiver<ClientSettings>,
@@ -157,10 +158,11 @@ pub async fn accept_loop(
                     // even for a burst of connects
                     stats.clients.send_modify(|n| *n += 1);
                     Stats::add(&stats.clients_total, 1);
-                    // subscribe before VERSION is written: nothing after the
-                    // connect is missed
-                    let rx = tx.subscribe();
-                    clients.spawn(client(stream, rx, status.clone(), stop.clone(), stats.clone(), s));
+                    // joined before anything is written: nothing sent after
+                    // the connect is missed, VERSION and STATUS come first
+                    set_send_buffer(&stream, s.buffer_bytes);
+                    let outlet = hub.join(stream.as_raw_fd(), Version::json_line().as_bytes());
+                    clients.spawn(client(stream, outlet, hub.clone(), stop.clone(), stats.clone(), s));
                 }
                 Err(e) => {
                     // out of descriptors, most likely: say so, back off, go on
@@ -183,9 +185,10 @@ fn error_line(message: &str) -> Vec<u8> {
 }
 
 async fn refuse(stream: UnixStream, max: usize) {
-    let (_rd, mut wr) = stream.into_split();
     let line = error_line(&format!("too many clients ({max}); try again later"));
-    let _ = write_line(&mut wr, &line, Duration::from_secs(1)).await;
+    if let Ok(std) = stream.into_std() {
+        let _ = write_all(&std, &line, Duration::from_secs(1)).await;
+    }
 }
 
 /// Why a client stopped.
@@ -197,20 +200,40 @@ enum Fail {
     Gone,
 }
 
-/// Writes all of `buf`: at once if the socket has room (the usual case, no
-/// timer), else waiting at most `timeout` for room each time it is full.
-async fn write_line(
-    wr: &mut OwnedWriteHalf,
+/// Registers a socket with the runtime for `interest` only.
+fn register(
+    s: std::os::unix::net::UnixStream,
+    interest: Interest,
+) -> Option<AsyncFd<std::os::unix::net::UnixStream>> {
+    // SAFETY: a UnixStream owns its descriptor, which stays open and the
+    // same for as long as the AsyncFd owns the stream.
+    unsafe { AsyncFd::register_with_interest(s, interest) }.ok()
+}
+
+/// Writes all of `buf` to a non-blocking socket: at once if it has room,
+/// else waiting at most `timeout` for room each time it is full. Interest
+/// in writability is registered only for that wait, so a client that keeps
+/// up never wakes the runtime when its socket drains.
+async fn write_all(
+    stream: &std::os::unix::net::UnixStream,
     mut buf: &[u8],
     timeout: Duration,
 ) -> Result<(), Fail> {
+    let mut waiter: Option<AsyncFd<std::os::unix::net::UnixStream>> = None;
     while !buf.is_empty() {
-        match wr.try_write(buf) {
+        match (&*stream).write(buf) {
             Ok(0) => return Err(Fail::Gone),
             Ok(n) => buf = &buf[n..],
             Err(e) if e.kind() == io::ErrorKind::WouldBlock => {
-                match tokio::time::timeout(timeout, wr.as_ref().writable()).await {
-                    Ok(Ok(())) => {}
+                if waiter.is_none() {
+                    let dup = stream.try_clone().map_err(|_| Fail::Gone)?;
+                    waiter = Some(register(dup, Interest::WRITABLE).ok_or(Fail::Gone)?);
+                }
+                let Some(w) = &waiter else {
+                    return Err(Fail::Gone);
+                };
+                match tokio::time::timeout(timeout, w.writable()).await {
+                    Ok(Ok(mut g)) => g.clear_ready(),
                     Ok(Err(_)) => return Err(Fail::Gone),
                     Err(_) => return Err(Fail::Stalled),
                 }
@@ -268,50 +291,69 @@ impl InputCheck {
 
 async fn client(
     stream: UnixStream,
-    mut rx: broadcast::Receiver<Line>,
-    status: watch::Receiver<Line>,
+    outlet: Arc<Outlet>,
+    hub: Arc<Hub>,
     mut stop: watch::Receiver<bool>,
     stats: Arc<Stats>,
     s: ClientSettings,
 ) {
-    set_send_buffer(&stream, s.buffer_bytes);
-    let (mut rd, mut wr) = stream.into_split();
-    let mut scratch = [0u8; 512];
-    let mut input = InputCheck::default();
-    let greeting = {
-        let mut g = Version::json_line().into_bytes();
-        g.extend_from_slice(&status.borrow());
-        g
-    };
-    let mut result = write_line(&mut wr, &greeting, s.write_timeout).await;
-    while result.is_ok() {
-        tokio::select! {
-            _ = stop.changed() => break,
-            r = rx.recv() => match r {
-                Ok(line) => result = write_line(&mut wr, &line, s.write_timeout).await,
-                Err(broadcast::error::RecvError::Lagged(n)) => Stats::add(&stats.records_skipped, n),
-                Err(broadcast::error::RecvError::Closed) => break,
-            },
-            n = rd.read(&mut scratch) => match n {
-                Ok(k) if k > 0 => {
-                    if !input.accept(&scratch[..k]) {
-                        Stats::add(&stats.clients_bad_input, 1);
-                        tracing::debug!("client closed: input is not protocol text");
-                        let line = error_line("input is not protocol text; closing");
-                        let _ = write_line(&mut wr, &line, Duration::from_millis(100)).await;
-                        break;
+    // readable interest only: the hub writes, and writability is waited
+    // for only when a socket is full (see write_all)
+    let input = stream
+        .into_std()
+        .ok()
+        .and_then(|std| register(std, Interest::READABLE));
+    let mut result = Ok(());
+    if let Some(input) = &input {
+        let mut scratch = [0u8; 512];
+        let mut check = InputCheck::default();
+        'serve: while result.is_ok() {
+            tokio::select! {
+                _ = stop.changed() => break,
+                _ = outlet.wake.notified() => loop {
+                    // greeting, or what a full socket left pending: write it
+                    // once there is room, or give up after the timeout
+                    match outlet.take() {
+                        Take::Bytes(b) => {
+                            result = write_all(input.get_ref(), &b, s.write_timeout).await;
+                            if result.is_err() {
+                                break 'serve;
+                            }
+                        }
+                        Take::Idle => break,
+                        Take::Closed => break 'serve,
                     }
-                }
-                _ => break,
-            },
+                },
+                g = input.readable() => {
+                    let Ok(mut g) = g else { break };
+                    match g.try_io(|fd| fd.get_ref().read(&mut scratch)) {
+                        Ok(Ok(k)) if k > 0 => {
+                            if !check.accept(&scratch[..k]) {
+                                Stats::add(&stats.clients_bad_input, 1);
+                                tracing::debug!("client closed: input is not protocol text");
+                                hub.leave(&outlet);
+                                let line = error_line("input is not protocol text; closing");
+                                let _ = write_all(input.get_ref(), &line, Duration::from_millis(100)).await;
+                                break;
+                            }
+                        }
+                        Ok(Ok(_)) => break,
+                        Ok(Err(e)) if e.kind() == io::ErrorKind::Interrupted => {}
+                        Ok(Err(_)) => break,
+                        Err(_would_block) => {}
+                    }
+                },
+            }
         }
     }
     if result == Err(Fail::Stalled) {
         Stats::add(&stats.clients_dropped, 1);
         tracing::debug!("client dropped: socket full");
     }
-    // the descriptor is closed before the client stops being counted
-    drop((rd, wr));
+    // out of the hub before the descriptor closes (the serial thread writes
+    // to it), and closed before the client stops being counted
+    hub.leave(&outlet);
+    drop(input);
     stats.clients.send_modify(|n| *n = n.saturating_sub(1));
 }
 

@@ -1,0 +1,244 @@
+//! Fan-out from the serial thread to every client, without a thread hop.
+//!
+//! The serial thread writes each line straight into each client's socket
+//! (non-blocking `send`): the usual case costs one system call per client
+//! and wakes nobody. Only when a socket is full does the rest go to that
+//! client's pending buffer (bounded; beyond it whole records are skipped and
+//! counted), and the client's task is woken to flush it when the socket
+//! drains, or to drop the client if it stays full past the timeout.
+//!
+//! Order is kept: while a client has pending bytes or its task is flushing,
+//! new lines are appended behind them instead of being sent.
+
+use super::stats::Stats;
+use std::os::unix::io::RawFd;
+use std::sync::{Arc, Mutex, MutexGuard};
+use tokio::sync::Notify;
+
+/// One client as the serial thread sees it.
+#[derive(Debug)]
+pub struct Outlet {
+    fd: RawFd,
+    state: Mutex<OutletState>,
+    /// Wakes the client's task: there is something to flush, or it closed.
+    pub wake: Notify,
+}
+
+#[derive(Debug, Default)]
+struct OutletState {
+    pending: Vec<u8>,
+    /// Lines in `pending` (a cut line counts as one).
+    pending_lines: usize,
+    /// The task holds bytes taken from `pending` that are not written yet.
+    flushing: bool,
+    /// A send failed for good: the peer is gone.
+    closed: bool,
+}
+
+/// What a client task gets from [`Outlet::take`].
+pub enum Take {
+    /// Bytes to write, in order.
+    Bytes(Vec<u8>),
+    /// Nothing pending.
+    Idle,
+    /// The peer is gone.
+    Closed,
+}
+
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    // a panic elsewhere must not take the fan-out down with it
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Non-blocking send of `buf` on `fd`: bytes sent, or the error.
+fn send(fd: RawFd, buf: &[u8]) -> std::io::Result<usize> {
+    // SAFETY: `fd` is open for as long as the outlet is in the hub (the
+    // client task removes it from the hub before closing the socket), and
+    // the pointer and length describe `buf`.
+    let n = unsafe {
+        libc::send(
+            fd,
+            buf.as_ptr().cast(),
+            buf.len(),
+            libc::MSG_DONTWAIT | libc::MSG_NOSIGNAL,
+        )
+    };
+    if n < 0 {
+        Err(std::io::Error::last_os_error())
+    } else {
+        Ok(n as usize)
+    }
+}
+
+impl Outlet {
+    /// Takes everything pending, to be written before the next take; until
+    /// a take finds nothing, new lines queue behind what was taken.
+    pub fn take(&self) -> Take {
+        let mut st = lock(&self.state);
+        if st.closed {
+            return Take::Closed;
+        }
+        if st.pending.is_empty() {
+            st.flushing = false;
+            return Take::Idle;
+        }
+        st.flushing = true;
+        st.pending_lines = 0;
+        Take::Bytes(std::mem::take(&mut st.pending))
+    }
+}
+
+/// Every connected client, and the newest STATUS line.
+#[derive(Debug)]
+pub struct Hub {
+    outlets: Mutex<Vec<Arc<Outlet>>>,
+    status: Mutex<Vec<u8>>,
+    /// Largest pending buffer per client: bytes, and lines.
+    limit: std::sync::atomic::AtomicUsize,
+    limit_lines: std::sync::atomic::AtomicUsize,
+    stats: Arc<Stats>,
+}
+
+impl Hub {
+    /// A slow client's pending buffer holds at most `limit_bytes` and at
+    /// most `limit_lines` lines; beyond either, whole lines are skipped.
+    pub fn new(stats: Arc<Stats>, limit_bytes: usize, limit_lines: usize, status: Vec<u8>) -> Hub {
+        Hub {
+            outlets: Mutex::new(Vec::new()),
+            status: Mutex::new(status),
+            limit: limit_bytes.into(),
+            limit_lines: limit_lines.into(),
+            stats,
+        }
+    }
+
+    pub fn set_limits(&self, bytes: usize, lines: usize) {
+        use std::sync::atomic::Ordering::Relaxed;
+        self.limit.store(bytes, Relaxed);
+        self.limit_lines.store(lines, Relaxed);
+    }
+
+    pub fn clients(&self) -> usize {
+        lock(&self.outlets).len()
+    }
+
+    /// The newest STATUS line.
+    pub fn status(&self) -> Vec<u8> {
+        lock(&self.status).clone()
+    }
+
+    /// Adds a client whose first bytes are `greeting` followed by the
+    /// newest STATUS; every line sent after this call follows them.
+    pub fn join(&self, fd: RawFd, greeting: &[u8]) -> Arc<Outlet> {
+        let mut outlets = lock(&self.outlets);
+        let mut pending = greeting.to_vec();
+        pending.extend_from_slice(&lock(&self.status));
+        let o = Arc::new(Outlet {
+            fd,
+            state: Mutex::new(OutletState {
+                pending,
+                ..OutletState::default()
+            }),
+            wake: Notify::new(),
+        });
+        o.wake.notify_one();
+        outlets.push(o.clone());
+        o
+    }
+
+    /// Removes a client; after this its socket may be closed.
+    pub fn leave(&self, o: &Arc<Outlet>) {
+        lock(&self.outlets).retain(|x| !Arc::ptr_eq(x, o));
+    }
+
+    /// A STATUS line: remembered for clients joining later, and sent.
+    pub fn send_status(&self, line: &[u8]) {
+        let outlets = lock(&self.outlets);
+        *lock(&self.status) = line.to_vec();
+        self.send_locked(&outlets, line);
+    }
+
+    /// One record line to every client. Never blocks on a client.
+    pub fn send(&self, line: &[u8]) {
+        let outlets = lock(&self.outlets);
+        self.send_locked(&outlets, line);
+    }
+
+    fn send_locked(&self, outlets: &[Arc<Outlet>], line: &[u8]) {
+        let limit = self.limit.load(std::sync::atomic::Ordering::Relaxed);
+        let limit_lines = self.limit_lines.load(std::sync::atomic::Ordering::Relaxed);
+        for o in outlets {
+            let mut st = lock(&o.state);
+            if st.closed {
+                continue;
+            }
+            if st.flushing || !st.pending.is_empty() {
+                if st.pending.len() + line.len() <= limit && st.pending_lines < limit_lines {
+                    st.pending.extend_from_slice(line);
+                    st.pending_lines += 1;
+                } else {
+                    Stats::add(&self.stats.records_skipped, 1);
+                }
+                continue;
+            }
+            match send(o.fd, line) {
+                Ok(n) if n == line.len() => {}
+                Ok(n) => {
+                    st.pending.extend_from_slice(&line[n..]);
+                    st.pending_lines += 1;
+                    o.wake.notify_one();
+                }
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        std::io::ErrorKind::WouldBlock | std::io::ErrorKind::Interrupted
+                    ) =>
+                {
+                    st.pending.extend_from_slice(line);
+                    st.pending_lines += 1;
+                    o.wake.notify_one();
+                }
+                Err(_) => {
+                    st.closed = true;
+                    o.wake.notify_one();
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Read;
+    use std::os::unix::io::AsRawFd;
+
+    #[test]
+    fn lines_arrive_in_order_behind_the_greeting_and_a_full_socket_skips_whole_records() {
+        let (ours, mut theirs) = std::os::unix::net::UnixStream::pair().unwrap();
+        ours.set_nonblocking(true).unwrap();
+        let stats = Arc::new(Stats::default());
+        let hub = Hub::new(stats.clone(), 100, 1000, b"S0\n".to_vec());
+        let o = hub.join(ours.as_raw_fd(), b"V\n");
+        hub.send(b"a\n"); // behind the greeting, pending
+        let Take::Bytes(first) = o.take() else {
+            panic!("greeting pending")
+        };
+        assert_eq!(first, b"V\nS0\na\n");
+        hub.send(b"b\n"); // still flushing: appended
+        assert!(matches!(o.take(), Take::Bytes(b) if b == b"b\n"));
+        assert!(matches!(o.take(), Take::Idle));
+        hub.send(b"c\n"); // idle: straight into the socket
+        let mut got = [0u8; 2];
+        theirs.read_exact(&mut got).unwrap();
+        assert_eq!(&got, b"c\n");
+        // fill the socket, then the pending buffer
+        let big = vec![b'x'; 4096];
+        for _ in 0..1000 {
+            hub.send(&big);
+        }
+        assert!(Stats::get(&stats.records_skipped) > 0);
+        hub.leave(&o);
+        assert_eq!(hub.clients(), 0);
+    }
+}
