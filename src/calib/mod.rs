@@ -291,6 +291,9 @@ impl Calibrator {
                 }
             }
             Engine::Als(a) => {
+                if dist == Disturbance::None {
+                    a.observe(raw, field);
+                }
                 if dist != Disturbance::None {
                     self.counters.rejected_disturbance += 1;
                 } else if self.trusted && ((ratio - 1.0) * 100.0).abs() > self.cfg.gate_pct {

@@ -1,5 +1,6 @@
 //! Subcommands and their flags (the public command-line interface).
 
+mod bench;
 mod demo;
 mod replay;
 mod run;
@@ -33,6 +34,8 @@ pub enum Command {
     Watch(watch::Args),
     /// Run a recorded byte stream through the pipeline; NDJSON to stdout.
     Replay(replay::Args),
+    /// Benchmarks (accuracy against the simulator's truth).
+    Bench(bench::Args),
 }
 
 impl Cli {
@@ -52,6 +55,7 @@ pub fn dispatch(cli: Cli) -> Result<(), String> {
         Command::Demo(a) => demo::run(a),
         Command::Watch(a) => watch::run(a),
         Command::Replay(a) => replay::run(a),
+        Command::Bench(a) => bench::run(a),
     }
 }
 

@@ -8,12 +8,14 @@
 //!    parameter free): its posterior covariance says which groups of shape
 //!    parameters the data determine ([`DETERMINED`]) and whether they differ
 //!    from a sphere's significantly (a χ² test);
-//! 2. [`choose_stage`] promotes to the diagonal stage when the per-axis
-//!    scales are determined and significant, to the full stage when the
-//!    cross terms are, and demotes when that stops being true (forgetting);
-//! 3. the chosen stage is fitted with only its own parameters free, the rest
-//!    held at the sphere's shape: weak data (yaw-only driving) cannot make
-//!    them wander, and a sphere that fits stays a sphere (no noise fitted).
+//! 2. [`allowed_stage`] allows the diagonal stage when the per-axis scales
+//!    are determined and significant, the full stage when the cross terms
+//!    are, and withdraws that when it stops being true (forgetting);
+//! 3. each stage is fitted with only its own parameters free, the rest held
+//!    at the sphere's shape: weak data (yaw-only driving) cannot make them
+//!    wander. Which allowed stage is used is decided by how well each
+//!    predicts samples it has not seen yet ([`super::predict`]), so a sphere
+//!    that fits stays a sphere and a shape fitted to noise is not used.
 //!
 //! The predicted heading error uses the full model's posterior covariance:
 //! a shape the data have not shown yet counts as uncertainty, not as zero.
@@ -55,7 +57,7 @@ impl Prior {
 }
 
 /// Posterior variance below this fraction of the prior's: determined.
-pub const DETERMINED: f64 = 0.1;
+pub const DETERMINED: f64 = 0.5;
 /// χ² (per degree of freedom) above which a group of shape parameters
 /// differs significantly from a sphere's; half of it to stay promoted.
 pub const SIGNIFICANT: f64 = 6.0;
@@ -74,8 +76,9 @@ pub struct Fit {
     pub u: U,
     /// Posterior covariance of the free parameters (in `free` order).
     pub cov: DMatrix<f64>,
-    /// Residual variance per sample of this fit (weighs the next one).
-    pub residual_var: f64,
+    /// `cᵀAc - d` of the fitted quadric: its squared radius in the trace-3
+    /// normalisation, which scales the noise of the algebraic residual.
+    pub denom: f64,
     /// RMS radial misfit of the noise-free data to the fitted surface,
     /// relative to its radius: what the model cannot explain.
     pub model_misfit: f64,
@@ -84,10 +87,12 @@ pub struct Fit {
 /// Fits the parameters `free` to the moments (`psi` noise-corrected,
 /// `psi_raw` not, total sample weight `weight`) with the prior centred on
 /// `prior_u`; the others are held at `prior_u`.
-/// `residual_var` (per sample) weighs the data against the prior: the last
-/// fit's, floored by `4 noise_var` (`noise_var` in normalised units²,
-/// quantisation included) so that data which happen to fit exactly still
-/// show their unobserved directions. `None` if the result is no ellipsoid.
+/// The data are weighed against the prior by the residual variance the
+/// noise alone gives, `4 denom noise_var` (`noise_var` in normalised units²,
+/// quantisation included; `denom` the last fit's, 1 before one): using the
+/// observed residual instead would count a wrong model's misfit as noise
+/// and weigh the data down just when they say the model is wrong.
+/// `None` if the result is no ellipsoid.
 #[allow(clippy::too_many_arguments)]
 pub fn fit(
     psi: &Psi,
@@ -96,7 +101,7 @@ pub fn fit(
     prior_u: &U,
     prior: &Prior,
     free: &[usize],
-    residual_var: f64,
+    denom: f64,
     noise_var: f64,
 ) -> Option<Fit> {
     if !(weight > 0.0) {
@@ -112,7 +117,7 @@ pub fn fit(
     }
     let n = b.transpose() * &psi_d * &b;
     let g = -(b.transpose() * &psi_d * &t0);
-    let s2 = residual_var.max(4.0 * noise_var).max(f64::MIN_POSITIVE);
+    let s2 = (4.0 * denom * noise_var).max(f64::MIN_POSITIVE);
     let mut info = &n / s2;
     let mut rhs = &g / s2;
     for (i, &j) in free.iter().enumerate() {
@@ -132,6 +137,7 @@ pub fn fit(
     let corr_ss = (th.transpose() * psi * th)[(0, 0)];
     let q = quadric(&u);
     let centre = -q.a.cholesky()?.solve(&q.b);
+    // e = φᵀθ ≈ 2 (h-c)ᵀA δh, and |A(h-c)|² ≈ denom for A near trace 3
     let denom = (centre.transpose() * q.a * centre)[(0, 0)] - q.c;
     if !(denom > 0.0) || !raw_ss.is_finite() {
         return None;
@@ -139,16 +145,15 @@ pub fn fit(
     Some(Fit {
         u,
         cov,
-        // e = φᵀθ ≈ 2 (h-c)ᵀA δh, and |A(h-c)|² ≈ denom for A near trace 3
-        residual_var: (raw_ss / weight).max(4.0 * denom * noise_var),
+        denom,
         model_misfit: (corr_ss / weight).max(0.0).sqrt() / (2.0 * denom),
     })
 }
 
-/// The stage the full fit `map` (every parameter free) supports, given the
-/// `current` one: a group of shape parameters is used when the data
-/// determine it and it differs from the sphere's significantly.
-pub fn choose_stage(map: &Fit, prior: &Prior, current: Option<Stage>) -> Stage {
+/// The highest stage the full fit `map` (every parameter free) supports,
+/// given the `current` one: a group of shape parameters may be used when the
+/// data determine it and it differs from the sphere's significantly.
+pub fn allowed_stage(map: &Fit, prior: &Prior, current: Option<Stage>) -> Stage {
     let group = |idx: &[usize], was_used: bool| {
         let determined = idx
             .iter()
@@ -201,7 +206,7 @@ mod tests {
             &prior,
             &Prior::default(),
             free(stage),
-            0.0,
+            1.0,
             var,
         )
         .unwrap()
@@ -221,7 +226,7 @@ mod tests {
         let want = m_inv.try_inverse().unwrap() / 0.8;
         assert!((cal.m - want).norm() < 1e-4, "{}", cal.m);
         assert!(f.model_misfit < 1e-5, "{}", f.model_misfit);
-        assert_eq!(choose_stage(&f, &Prior::default(), None), Stage::Full);
+        assert_eq!(allowed_stage(&f, &Prior::default(), None), Stage::Full);
         // a sphere leaves a misfit the full model does not
         let s = fit_of(&mo, 1e-8, Stage::Sphere);
         assert!(s.model_misfit > 0.01, "{}", s.model_misfit);
@@ -241,7 +246,7 @@ mod tests {
                 mo.add(&(m_inv * p * 0.8), 1.0);
             }
             let f = fit_of(&mo, 1e-6, Stage::Full);
-            assert_eq!(choose_stage(&f, &Prior::default(), None), want, "{m_inv}");
+            assert_eq!(allowed_stage(&f, &Prior::default(), None), want, "{m_inv}");
         }
     }
 
@@ -257,7 +262,7 @@ mod tests {
             mo.add(&Vector3::new(r * a.cos() + 0.1, r * a.sin(), z), 1.0);
         }
         let f = fit_of(&mo, 1e-5, Stage::Full);
-        assert_eq!(choose_stage(&f, &Prior::default(), None), Stage::Sphere);
+        assert_eq!(allowed_stage(&f, &Prior::default(), None), Stage::Sphere);
         let p = Prior::default();
         let z_scale_sd = (f.cov[(0, 0)] + f.cov[(1, 1)] + 2.0 * f.cov[(0, 1)]).sqrt();
         assert!(z_scale_sd > 0.3 * p.diagonal, "{z_scale_sd}");

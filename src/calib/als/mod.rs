@@ -1,8 +1,9 @@
 //! The default estimator: staged, noise-bias-compensated least squares.
 //!
 //! Samples go into [`moments::Moments`] (35 running sums, O(1) memory). Once
-//! a second the model is fitted from the noise-corrected moments, at the
-//! stage the data determine ([`fit`]). The predicted heading error combines
+//! a second every stage is fitted from the noise-corrected moments ([`fit`]);
+//! the one used is, among those the data determine, the one that best
+//! predicts samples it has not yet seen ([`predict`]). The predicted heading error combines
 //! the spread the full model's posterior covariance implies
 //! ([`crate::calib::uncertainty`]) with what the stage cannot explain (its
 //! misfit to the noise-free data, which the correction measures).
@@ -10,6 +11,7 @@
 pub mod fit;
 pub mod moments;
 pub mod params;
+pub mod predict;
 
 use super::uncertainty::heading_sigma_deg;
 use super::Calibration;
@@ -17,6 +19,7 @@ use fit::Prior;
 use moments::Moments;
 use nalgebra::Vector3;
 use params::{quadric, Stage, U};
+use predict::Predictors;
 
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AlsSettings {
@@ -57,10 +60,12 @@ pub struct Solution {
 pub struct StagedAls {
     pub settings: AlsSettings,
     pub moments: Moments,
-    /// Residual variance per sample of the last fit.
-    pub residual_var: f64,
+    /// `cᵀAc - d` of the last fit (scales the residual's noise).
+    pub denom: f64,
     /// The stage in use.
     pub stage: Option<Stage>,
+    /// How well each stage predicts new samples.
+    pub predictors: Predictors,
 }
 
 impl StagedAls {
@@ -68,9 +73,16 @@ impl StagedAls {
         StagedAls {
             settings,
             moments: Moments::default(),
-            residual_var: 0.0,
+            denom: 1.0,
             stage: None,
+            predictors: Predictors::default(),
         }
+    }
+
+    /// Scores a new raw sample (counts) against every stage's fit; call it
+    /// before the sample is learned from.
+    pub fn observe(&mut self, raw: &Vector3<f64>, field: f64) {
+        self.predictors.observe(raw, field);
     }
 
     pub fn learn(&mut self, h: &Vector3<f64>) {
@@ -99,23 +111,33 @@ impl StagedAls {
         let p = &self.settings.prior;
         let w = self.moments.weight;
         let all = fit::free(Stage::Full);
-        let map = fit::fit(&psi, &psi_raw, w, prior_u, p, all, self.residual_var, noise);
+        let map = fit::fit(&psi, &psi_raw, w, prior_u, p, all, self.denom, noise);
         // Early on the full model may not even be an ellipsoid: then the
         // sphere is all there is, and its error cannot be bounded yet.
-        let stage = map
+        let allowed = map
             .as_ref()
-            .map_or(Stage::Sphere, |m| fit::choose_stage(m, p, self.stage));
-        let f = fit::fit(
-            &psi,
-            &psi_raw,
-            w,
-            prior_u,
-            p,
-            fit::free(stage),
-            self.residual_var,
-            noise,
-        )?;
-        self.residual_var = f.residual_var;
+            .map_or(Stage::Sphere, |m| fit::allowed_stage(m, p, self.stage));
+        let mut fits = Vec::with_capacity(3);
+        for st in Stage::ALL {
+            let f = fit::fit(
+                &psi,
+                &psi_raw,
+                w,
+                prior_u,
+                p,
+                fit::free(st),
+                self.denom,
+                noise,
+            );
+            let cal = f
+                .as_ref()
+                .and_then(|f| quadric(&f.u).to_calibration(scale, field).ok());
+            self.predictors.set(st, cal);
+            fits.push(f);
+        }
+        let stage = self.predictors.choose(allowed, self.stage);
+        let f = fits[Stage::ALL.iter().position(|&s| s == stage).unwrap_or(0)].clone()?;
+        self.denom = f.denom;
         self.stage = Some(stage);
         let calibration = quadric(&f.u).to_calibration(scale, field).ok()?;
         let b = calibration.apply(raw_now);
