@@ -34,4 +34,5 @@ pub mod report;
 pub mod sample;
 pub mod scenario_run;
 pub mod sim;
+pub mod statefile;
 pub mod time;

@@ -101,11 +101,14 @@ fn daemon_binary_serves_a_pty_and_stops_cleanly_on_sigterm() {
     let d = tmp("cli-run");
     let mut link = headingd::sim::link::PtyLink::open(Some(&d.0.join("imu0"))).unwrap();
     let sock = d.0.join("s.sock");
+    let state = d.0.join("calibration.json");
     let mut child = headingd()
         .args(["run", "--device"])
         .arg(link.path())
         .arg("--socket")
         .arg(&sock)
+        .arg("--state-file")
+        .arg(&state)
         .args(["--baud", "115200"])
         .env("RUST_LOG", "info")
         .stderr(Stdio::piped())
@@ -124,8 +127,9 @@ fn daemon_binary_serves_a_pty_and_stops_cleanly_on_sigterm() {
             break;
         }
     }
-    let sc = headingd::sim::Scenario::paper();
+    let sc = headingd::sim::Scenario::tumble();
     let sim = headingd::sim::generate(&sc, 1);
+    let n_feed = 400;
     let rt = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
@@ -139,10 +143,10 @@ fn daemon_binary_serves_a_pty_and_stops_cleanly_on_sigterm() {
             .unwrap();
         assert_eq!(v["class"], "VERSION");
         let scales = headingd::protocol::witmotion::Scales::default();
-        let cycles = headingd::scenario_run::encode_cycles(&sc, &sim[..50], &scales);
+        let cycles = headingd::scenario_run::encode_cycles(&sc, &sim[..n_feed], &scales);
         let w = headingd::scenario_run::Writer::start(&mut link, cycles, 0.0).unwrap();
         let mut n = 0;
-        while n < 50 {
+        while n < n_feed {
             let v = c
                 .next(std::time::Duration::from_secs(10))
                 .await
@@ -155,9 +159,37 @@ fn daemon_binary_serves_a_pty_and_stops_cleanly_on_sigterm() {
         }
         w.finish().unwrap();
     });
-    // SIGTERM: exit 0, socket removed
+    // SIGTERM: exit 0, socket removed, calibration saved
     unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
     let st = child.wait().unwrap();
     assert!(st.success(), "exit status {st:?}");
     assert!(!sock.exists());
+    let out = headingd()
+        .args(["calibration", "show", "--state-file"])
+        .arg(&state)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.contains("estimator        als") && text.contains("learned"),
+        "{text}"
+    );
+    let out = headingd()
+        .args(["calibration", "reset", "--state-file"])
+        .arg(&state)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert!(!state.exists());
+    let out = headingd()
+        .args(["calibration", "show", "--state-file"])
+        .arg(&state)
+        .output()
+        .unwrap();
+    assert!(!out.status.success(), "show without a file must fail");
 }

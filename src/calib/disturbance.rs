@@ -43,9 +43,7 @@ const DIP_MIN_SAMPLES: u32 = 50;
 
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Detector {
-    #[serde(skip)]
     state: Option<Disturbance>,
-    #[serde(skip)]
     calm: u32,
     pub dip_ref_deg: Option<f64>,
     dip_n: u32,

@@ -7,7 +7,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Calibration {
     /// Output units per raw count; symmetric positive definite.
     pub m: Matrix3<f64>,

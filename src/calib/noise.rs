@@ -18,7 +18,6 @@ pub const MIN_SAMPLES: u64 = 30;
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NoiseEstimator {
     /// The last samples, newest first.
-    #[serde(skip)]
     prev: Vec<Vector3<f64>>,
     var: [f64; 3],
     n: u64,

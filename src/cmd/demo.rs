@@ -1,8 +1,11 @@
 //! `headingd demo`: the simulator on a pty feeding the real daemon (serial
 //! open, decode, calibrate, socket), a live view from a real client, and at
 //! the end the paper's section 3.1 reproduced: heading error before and
-//! after compensation, convergence, and Table 2 (estimated M and H0).
+//! after compensation, convergence, and Table 2 (estimated M and H0) — for
+//! the paper's RLS run on the same samples beside the daemon's default.
 
+use headingd::accuracy::run_scenario;
+use headingd::calib::{Calibration, EstimatorKind};
 use headingd::eval::{converged_at, stats_after, ErrorStats};
 use headingd::scenario_run::{errors_with, run_over_pty, AttPoint, RunResult};
 use headingd::sim::{scenario, Scenario};
@@ -67,7 +70,7 @@ pub fn run(a: Args) -> Result<(), String> {
     let result = super::runtime()?
         .block_on(run_over_pty(&sc, a.seed, a.speed, |_| {}, live))
         .map_err(|e| format!("demo run failed: {e}"))?;
-    summary(&sc, &result);
+    summary(&sc, a.seed, &result);
     Ok(())
 }
 
@@ -92,86 +95,158 @@ fn header(sc: &Scenario, speed: f64) {
     println!("    t/s    true°   est°    err°  mag_st coverage");
 }
 
-fn row(label: &str, s: ErrorStats) {
-    println!("  {label:<52} {:>7.2} {:>7.2}", s.max, s.rms);
+/// One estimator's run, for the summary.
+struct Column {
+    track: Vec<(f64, Option<f64>)>,
+    status: Vec<String>,
+    cal: Option<Calibration>,
 }
 
-fn summary(sc: &Scenario, r: &RunResult) {
-    let track = r.track();
+fn fmt_stats(s: ErrorStats) -> String {
+    if s.n == 0 {
+        return format!("{:>15}", "-");
+    }
+    format!("{:>7.2} {:>7.2}", s.max, s.rms)
+}
+
+fn summary(sc: &Scenario, seed: u64, r: &RunResult) {
+    // The paper's estimator on the very same samples, in-process.
+    let rls = run_scenario(sc, seed, EstimatorKind::Rls, None);
+    let cols = [
+        Column {
+            track: rls.track.clone(),
+            status: rls.status.clone(),
+            cal: rls.final_calibration(),
+        },
+        Column {
+            track: r.track(),
+            status: r.att.iter().map(|p| p.mag_st.clone()).collect(),
+            cal: r.final_calibration(),
+        },
+    ];
     let last40 = sc.duration_s - 40.0;
     println!();
-    println!("{:<54} {:>7} {:>7}", "Heading error, degrees", "max", "RMS");
-    let raw = headingd::calib::Calibration::identity();
-    row(
+    println!("Heading error, degrees (max, RMS)       paper's RLS (same samples)   headingd als (as served)");
+    let line = |label: &str, f: &dyn Fn(&Column) -> ErrorStats| {
+        println!(
+            "  {label:<38} {:>24}   {:>24}",
+            fmt_stats(f(&cols[0])),
+            fmt_stats(f(&cols[1]))
+        );
+    };
+    let raw = Calibration::identity();
+    let unc = stats_after(&errors_with(&r.sim, &raw), 0.0, 180.0);
+    println!(
+        "  {:<38} {:>24}",
         "uncompensated (raw counts)",
-        stats_after(&errors_with(&r.sim, &raw), 0.0, 180.0),
+        fmt_stats(unc)
     );
-    let with_heading: Vec<_> = track.iter().filter(|(_, e)| e.is_some()).copied().collect();
-    let first = with_heading.first().map_or(f64::NAN, |p| p.0);
-    row(
-        &format!("online, as served, from t = {first:.1} s (first heading)"),
-        stats_after(&with_heading, 0.0, 180.0),
-    );
-    row(
-        "online, as served, last 40 s",
-        stats_after(&track, last40, 180.0),
-    );
-    let fin = r.final_calibration();
-    if let Some(c) = &fin {
-        row(
-            "final calibration applied to the whole run",
-            stats_after(&errors_with(&r.sim, c), 0.0, 180.0),
-        );
-    }
+    line("online, from the first heading", &|c| {
+        stats_after(
+            &c.track
+                .iter()
+                .filter(|p| p.1.is_some())
+                .copied()
+                .collect::<Vec<_>>(),
+            0.0,
+            180.0,
+        )
+    });
+    line("online, after t = 40 s", &|c| {
+        stats_after(&c.track, 40.0, 180.0)
+    });
+    line("online, last 40 s", &|c| {
+        stats_after(&c.track, last40, 180.0)
+    });
+    line("final calibration on the whole run", &|c| {
+        c.cal.map_or_else(ErrorStats::default, |cal| {
+            stats_after(&errors_with(&r.sim, &cal), 0.0, 180.0)
+        })
+    });
     if let Some(t) = sc.true_calibration(sc.field_strength()) {
-        row(
+        let floor = stats_after(&errors_with(&r.sim, &t), 0.0, 180.0);
+        println!(
+            "  {:<38} {:>24}",
             "true calibration (the noise floor)",
-            stats_after(&errors_with(&r.sim, &t), 0.0, 180.0),
+            fmt_stats(floor)
         );
     }
-    match converged_at(&track, 2.0) {
-        Some(t) => println!("Convergence: online error within 2 deg from t = {t:.1} s on"),
-        None => println!("Convergence: online error still above 2 deg at the end"),
-    }
-    let first_n = r.att.iter().find(|p| p.mag_st == "N").map(|p| p.t_s);
-    let bad_n = r
-        .att
-        .iter()
-        .filter(|p| p.mag_st == "N" && p.error.is_none_or(|e| e.abs() > 2.0))
-        .count();
-    match first_n {
-        Some(t) => println!(
-            "Status: first \"N\" at t = {t:.1} s; \"N\" samples with error > 2 deg: {bad_n}"
-        ),
-        None => println!("Status: never \"N\" (the calibration never met the documented rule)"),
-    }
-    if let Some(c) = &fin {
-        // daemon units are mGs per count; the paper's M is mGs per mGs
-        let m = c.m * sc.counts_per_unit;
-        let h0 = c.h0 / sc.counts_per_unit;
-        // (+ 0.0 turns -0 into 0 for printing)
-        let m_true = sc
-            .m_inv
-            .try_inverse()
-            .unwrap_or_else(Matrix3::identity)
-            .map(|v| v + 0.0);
-        println!();
-        println!("Table 2: estimated (paper units: M dimensionless, H0 mGs) vs true");
-        for i in 0..3 {
-            println!(
-                "  {}  [{:>9.5} {:>9.5} {:>9.5}]   [{:>7.4} {:>7.4} {:>7.4}]   H0 {:>9.3}  true {:>8.3}",
-                if i == 1 { "M" } else { " " },
-                m[(i, 0)],
-                m[(i, 1)],
-                m[(i, 2)],
-                m_true[(i, 0)],
-                m_true[(i, 1)],
-                m_true[(i, 2)],
-                h0[i],
-                sc.h0[i]
-            );
+    let conv = |c: &Column| {
+        converged_at(&c.track, 2.0).map_or("never".to_string(), |t| format!("t = {t:.1} s"))
+    };
+    println!(
+        "  {:<38} {:>24}   {:>24}",
+        "within 2 deg from",
+        conv(&cols[0]),
+        conv(&cols[1])
+    );
+    let first_n = |c: &Column| {
+        c.status
+            .iter()
+            .zip(&c.track)
+            .find(|(s, _)| *s == "N")
+            .map_or("never".to_string(), |(_, p)| format!("t = {:.1} s", p.0))
+    };
+    println!(
+        "  {:<38} {:>24}   {:>24}",
+        "first \"N\" (calibrated)",
+        first_n(&cols[0]),
+        first_n(&cols[1])
+    );
+    let bad_n = |c: &Column| {
+        c.status
+            .iter()
+            .zip(&c.track)
+            .filter(|(s, p)| *s == "N" && p.1.is_none_or(|e| e.abs() > 2.0))
+            .count()
+    };
+    println!(
+        "  {:<38} {:>24}   {:>24}",
+        "\"N\" samples off by more than 2 deg",
+        bad_n(&cols[0]),
+        bad_n(&cols[1])
+    );
+
+    // daemon units are mGs per count; the paper's M is mGs per mGs
+    let m_true = sc
+        .m_inv
+        .try_inverse()
+        .unwrap_or_else(Matrix3::identity)
+        .map(|v| v + 0.0);
+    println!();
+    println!("Table 2 (M dimensionless, H0 in mGs): the paper's RLS, headingd als, true");
+    let part = |c: &Option<Calibration>, i: usize| match c {
+        Some(c) => {
+            let m = c.m * sc.counts_per_unit;
+            format!("[{:>8.5} {:>8.5} {:>8.5}]", m[(i, 0)], m[(i, 1)], m[(i, 2)])
         }
+        None => format!("{:>29}", "-"),
+    };
+    for i in 0..3 {
+        println!(
+            "  {} {}  {}  [{:>6.3} {:>6.3} {:>6.3}]",
+            if i == 1 { "M " } else { "  " },
+            part(&cols[0].cal, i),
+            part(&cols[1].cal, i),
+            m_true[(i, 0)],
+            m_true[(i, 1)],
+            m_true[(i, 2)]
+        );
     }
+    let h0 = |c: &Option<Calibration>| {
+        c.map_or(format!("{:>29}", "-"), |c| {
+            let h = c.h0 / sc.counts_per_unit;
+            format!("[{:>8.3} {:>8.3} {:>8.3}]", h.x, h.y, h.z)
+        })
+    };
+    println!(
+        "  H0 {}  {}  [{:>6.1} {:>6.1} {:>6.1}]",
+        h0(&cols[0].cal),
+        h0(&cols[1].cal),
+        sc.h0.x,
+        sc.h0.y,
+        sc.h0.z
+    );
     println!();
     println!(
         "Records: {} ATT for {} samples ({} unmatched), {} CAL",

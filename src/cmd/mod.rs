@@ -1,6 +1,7 @@
 //! Subcommands and their flags (the public command-line interface).
 
 mod bench;
+mod calibration;
 mod demo;
 mod replay;
 mod run;
@@ -36,6 +37,8 @@ pub enum Command {
     Replay(replay::Args),
     /// Benchmarks (accuracy against the simulator's truth).
     Bench(bench::Args),
+    /// The saved calibration: show it, or reset it.
+    Calibration(calibration::Args),
 }
 
 impl Cli {
@@ -56,6 +59,7 @@ pub fn dispatch(cli: Cli) -> Result<(), String> {
         Command::Watch(a) => watch::run(a),
         Command::Replay(a) => replay::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Calibration(a) => calibration::run(a),
     }
 }
 

@@ -56,7 +56,8 @@ impl DaemonHandle {
         let serial = {
             let stop = stop_serial.clone();
             let stats = stats.clone();
-            let pipeline = Pipeline::new(cfg.core.clone());
+            let mut pipeline = Pipeline::new(cfg.core.clone());
+            restore_calibration(&cfg, &mut pipeline);
             let cfg = cfg.clone();
             std::thread::Builder::new()
                 .name("serial".into())
@@ -83,6 +84,30 @@ impl DaemonHandle {
         let _ = (&mut self.server).await;
         let _ = std::fs::remove_file(&self.socket);
         tracing::info!("headingd stopped");
+    }
+}
+
+/// Continues from the configured state file, if any; any problem with it is
+/// said once and means a fresh start.
+fn restore_calibration(cfg: &Config, pipeline: &mut Pipeline) {
+    use crate::statefile::{load, set_aside, Loaded};
+    let Some(path) = &cfg.state_file else { return };
+    match load(path) {
+        Loaded::Missing => {
+            tracing::info!(path = %path.display(), "no saved calibration; starting fresh")
+        }
+        Loaded::Ok(st) => match pipeline.restore_calibration(&st) {
+            Ok(()) => {
+                tracing::info!(path = %path.display(), saved = %st.saved, learned = st.counters.learned, "calibration restored")
+            }
+            Err(why) => {
+                let moved = set_aside(path, crate::time::Timestamp::now().0 as u64 / 1_000_000);
+                tracing::warn!(path = %path.display(), moved_to = ?moved, reason = %why, "saved calibration not usable; starting fresh");
+            }
+        },
+        Loaded::Bad { reason, moved_to } => {
+            tracing::warn!(path = %path.display(), moved_to = ?moved_to, reason = %reason, "saved calibration not usable; starting fresh")
+        }
     }
 }
 

@@ -11,6 +11,7 @@ use super::stats::Stats;
 use super::Line;
 use crate::config::Config;
 use crate::pipeline::Pipeline;
+use crate::statefile::Saver;
 use crate::time::Timestamp;
 use serialport::{DataBits, FlowControl, Parity, StopBits, TTYPort};
 use std::io::{self, Read};
@@ -43,6 +44,7 @@ pub fn run(
     stop: &AtomicBool,
     stats: &Stats,
 ) {
+    let mut saver = start_saver(cfg, &pipeline);
     let mut last_complaint: Option<Instant> = None;
     while !stop.load(Ordering::Relaxed) {
         match open(cfg) {
@@ -50,7 +52,7 @@ pub fn run(
                 Stats::add(&stats.opens, 1);
                 last_complaint = None;
                 tracing::info!(device = %cfg.device_path.display(), baud = cfg.baud, "device open");
-                match read_until_error(port, &mut pipeline, tx, stop, stats) {
+                match read_until_error(port, &mut pipeline, tx, stop, stats, saver.as_mut()) {
                     Ok(()) => break,
                     Err(e) => {
                         tracing::warn!(device = %cfg.device_path.display(), error = %e, "device lost; reopening")
@@ -70,6 +72,26 @@ pub fn run(
             std::thread::sleep(READ_TIMEOUT);
         }
     }
+    if let Some(s) = saver {
+        let learned = pipeline.calibrator().counters().learned;
+        if let Err(e) = s.finish(learned, pipeline.calibration_state()) {
+            tracing::warn!(error = %e, "cannot save the calibration at exit");
+        }
+    }
+}
+
+fn start_saver(cfg: &Config, pipeline: &Pipeline) -> Option<Saver> {
+    let path = cfg.state_file.clone()?;
+    match Saver::new(path, cfg.save_interval) {
+        Ok(mut s) => {
+            s.mark_saved(pipeline.calibrator().counters().learned);
+            Some(s)
+        }
+        Err(e) => {
+            tracing::warn!(error = %e, "cannot start the calibration saver; calibration will not be kept");
+            None
+        }
+    }
 }
 
 /// Reads until `stop` (returns Ok) or a device error (returns it).
@@ -79,11 +101,16 @@ fn read_until_error(
     tx: &broadcast::Sender<Line>,
     stop: &AtomicBool,
     stats: &Stats,
+    mut saver: Option<&mut Saver>,
 ) -> io::Result<()> {
     let mut buf = [0u8; 4096];
     let mut records = Vec::new();
     let mut line = Vec::with_capacity(1024);
     while !stop.load(Ordering::Relaxed) {
+        if let Some(s) = saver.as_deref_mut() {
+            let learned = pipeline.calibrator().counters().learned;
+            s.maybe_save(Instant::now(), learned, || pipeline.calibration_state());
+        }
         let n = match port.read(&mut buf) {
             Ok(0) => return Err(io::Error::new(io::ErrorKind::UnexpectedEof, "end of file")),
             Ok(n) => n,

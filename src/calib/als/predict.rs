@@ -19,7 +19,6 @@ const HYSTERESIS: f64 = 0.8;
 
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Predictor {
-    #[serde(skip)]
     cal: Option<Calibration>,
     sq: f64,
     n: u32,

@@ -1,0 +1,287 @@
+//! The calibration state file: atomic writes, careful reads, and a saver
+//! that keeps fsync off the sensor path.
+//!
+//! Writing: the JSON goes to `<file>.tmp` in the same directory, is fsynced,
+//! renamed over the file, and the directory is fsynced, so after a crash or
+//! power cut the file is the old version or the new one, never a mix.
+//! Reading: a missing file is a fresh start; a truncated, corrupt or
+//! future-format file gives one clear reason, is moved aside to
+//! `<file>.bad-<unix seconds>` (kept for a person to look at), and is also a
+//! fresh start. Nothing here panics.
+
+use crate::calib::state::{CalState, FORMAT};
+use std::fs::{self, File, OpenOptions};
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+fn tmp_path(path: &Path) -> PathBuf {
+    let mut p = path.as_os_str().to_owned();
+    p.push(".tmp");
+    PathBuf::from(p)
+}
+
+/// Writes `bytes` to `path` atomically (temp file, fsync, rename, fsync dir).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    fs::create_dir_all(&dir)?;
+    let tmp = tmp_path(path);
+    {
+        let mut f = OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(true)
+            .open(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    fs::rename(&tmp, path)?;
+    File::open(&dir)?.sync_all()
+}
+
+pub fn save(path: &Path, state: &CalState) -> io::Result<()> {
+    let bytes = serde_json::to_vec_pretty(state).map_err(io::Error::other)?;
+    write_atomic(path, &bytes)
+}
+
+/// What reading the state file gave.
+#[derive(Debug)]
+pub enum Loaded {
+    /// No file: a fresh start.
+    Missing,
+    Ok(Box<CalState>),
+    /// Unusable: why, and where it was moved (if it could be).
+    Bad {
+        reason: String,
+        moved_to: Option<PathBuf>,
+    },
+}
+
+/// Moves an unusable file out of the way, keeping it.
+pub fn set_aside(path: &Path, now_unix_s: u64) -> Option<PathBuf> {
+    let mut p = path.as_os_str().to_owned();
+    p.push(format!(".bad-{now_unix_s}"));
+    let to = PathBuf::from(p);
+    fs::rename(path, &to).ok().map(|_| to)
+}
+
+/// Reads the state without touching the file (for `calibration show`):
+/// `Ok(None)` if there is none, `Err(reason)` if it is unusable.
+pub fn peek(path: &Path) -> Result<Option<CalState>, String> {
+    let text = match fs::read(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(format!("cannot read: {e}")),
+    };
+    parse(&text).map(Some)
+}
+
+fn parse(text: &[u8]) -> Result<CalState, String> {
+    // Read the format first, so a future file says so instead of failing
+    // on a field this build does not know.
+    let format = serde_json::from_slice::<serde_json::Value>(text)
+        .ok()
+        .and_then(|v| v.get("format").and_then(serde_json::Value::as_u64));
+    match format {
+        Some(f) if f != u64::from(FORMAT) => {
+            Err(format!("format {f}, this build reads format {FORMAT}"))
+        }
+        _ => serde_json::from_slice::<CalState>(text)
+            .map_err(|e| format!("not a calibration state: {e}")),
+    }
+}
+
+pub fn load(path: &Path) -> Loaded {
+    let text = match fs::read(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Loaded::Missing,
+        Err(e) => {
+            return Loaded::Bad {
+                reason: format!("cannot read: {e}"),
+                moved_to: None,
+            }
+        }
+    };
+    let now = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    match parse(&text) {
+        Ok(s) => Loaded::Ok(Box::new(s)),
+        Err(reason) => Loaded::Bad {
+            reason,
+            moved_to: set_aside(path, now),
+        },
+    }
+}
+
+/// Saves periodically from a writer thread: the serial thread only
+/// serialises (about a millisecond) and hands the bytes over; a save that
+/// finds the writer still busy is skipped and made at the next chance.
+pub struct Saver {
+    path: PathBuf,
+    interval: Duration,
+    last: Option<Instant>,
+    last_learned: Option<u64>,
+    tx: Option<mpsc::SyncSender<Vec<u8>>>,
+    writer: Option<std::thread::JoinHandle<()>>,
+}
+
+impl Saver {
+    pub fn new(path: PathBuf, interval: Duration) -> io::Result<Saver> {
+        let (tx, rx) = mpsc::sync_channel::<Vec<u8>>(1);
+        let p = path.clone();
+        let writer = std::thread::Builder::new().name("state-writer".into()).spawn(move || {
+            for bytes in rx {
+                match write_atomic(&p, &bytes) {
+                    Ok(()) => tracing::debug!(path = %p.display(), "calibration saved"),
+                    Err(e) => tracing::warn!(path = %p.display(), error = %e, "cannot save the calibration"),
+                }
+            }
+        })?;
+        Ok(Saver {
+            path,
+            interval,
+            last: None,
+            last_learned: None,
+            tx: Some(tx),
+            writer: Some(writer),
+        })
+    }
+
+    /// The first save waits a full interval; a restored state counts as saved.
+    pub fn mark_saved(&mut self, learned: u64) {
+        self.last_learned = Some(learned);
+    }
+
+    /// Saves if the interval has passed and the calibration learned since.
+    pub fn maybe_save(
+        &mut self,
+        now: Instant,
+        learned: u64,
+        state: impl FnOnce() -> Option<CalState>,
+    ) {
+        let last = *self.last.get_or_insert(now);
+        if now.duration_since(last) < self.interval || self.last_learned == Some(learned) {
+            return;
+        }
+        let Some(st) = state() else { return };
+        let Ok(bytes) = serde_json::to_vec_pretty(&st) else {
+            return;
+        };
+        if let Some(tx) = &self.tx {
+            if tx.try_send(bytes).is_ok() {
+                self.last = Some(now);
+                self.last_learned = Some(learned);
+            }
+        }
+    }
+
+    /// The last save, made now and waited for (shutdown). Only if changed.
+    pub fn finish(mut self, learned: u64, state: Option<CalState>) -> io::Result<()> {
+        // let the writer drain first so the final state lands last
+        drop(self.tx.take());
+        if let Some(w) = self.writer.take() {
+            let _ = w.join();
+        }
+        match state {
+            Some(st) if self.last_learned != Some(learned) => save(&self.path, &st),
+            _ => Ok(()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::calib::{Calibrator, CalibratorConfig};
+    use crate::time::Timestamp;
+    use nalgebra::Vector3;
+
+    fn some_state() -> CalState {
+        let mut c = Calibrator::new(CalibratorConfig::default());
+        for i in 0..50 {
+            let a = f64::from(i) * 0.5;
+            c.update(
+                &Vector3::new(a.cos() * 100.0, a.sin() * 100.0, 20.0),
+                None,
+                Timestamp(i64::from(i) * 100_000),
+            );
+        }
+        c.snapshot("dev", Timestamp(0)).unwrap()
+    }
+
+    fn dir(tag: &str) -> PathBuf {
+        let d =
+            std::env::temp_dir().join(format!("headingd-statefile-{tag}-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&d);
+        fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[test]
+    fn save_then_load_round_trips() {
+        let d = dir("rt");
+        let p = d.join("cal.json");
+        assert!(matches!(load(&p), Loaded::Missing));
+        let st = some_state();
+        save(&p, &st).unwrap();
+        match load(&p) {
+            Loaded::Ok(back) => assert_eq!(*back, st),
+            other => panic!("{other:?}"),
+        }
+        assert!(!tmp_path(&p).exists());
+        let _ = fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn truncated_corrupt_and_future_files_are_set_aside() {
+        let d = dir("bad");
+        let p = d.join("cal.json");
+        let good = serde_json::to_string(&some_state()).unwrap();
+        let future = good.replacen("\"format\":1", "\"format\":2", 1);
+        for (text, why) in [
+            (&good[..good.len() / 2], "not a calibration state"),
+            ("\u{0}garbage", "not a calibration state"),
+            (future.as_str(), "format 2"),
+        ] {
+            fs::write(&p, text).unwrap();
+            match load(&p) {
+                Loaded::Bad { reason, moved_to } => {
+                    assert!(reason.contains(why), "{reason}");
+                    let moved = moved_to.expect("moved aside");
+                    assert_eq!(fs::read_to_string(&moved).unwrap(), text);
+                    assert!(!p.exists());
+                    fs::remove_file(moved).unwrap();
+                }
+                other => panic!("{other:?}"),
+            }
+        }
+        let _ = fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn the_saver_saves_only_changes_and_the_last_state_on_finish() {
+        let d = dir("saver");
+        let p = d.join("cal.json");
+        let st = some_state();
+        let t0 = Instant::now();
+        let mut s = Saver::new(p.clone(), Duration::from_secs(60)).unwrap();
+        s.maybe_save(t0, 1, || Some(st.clone()));
+        s.maybe_save(t0 + Duration::from_secs(30), 2, || {
+            panic!("too early to serialise")
+        });
+        s.finish(2, Some(st.clone())).unwrap();
+        assert!(matches!(load(&p), Loaded::Ok(_)));
+        // nothing learned since the last save: finish writes nothing
+        fs::remove_file(&p).unwrap();
+        let mut s = Saver::new(p.clone(), Duration::from_secs(60)).unwrap();
+        s.mark_saved(7);
+        s.finish(7, Some(st)).unwrap();
+        assert!(!p.exists());
+        let _ = fs::remove_dir_all(&d);
+    }
+}
