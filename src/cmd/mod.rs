@@ -1,5 +1,7 @@
 //! Subcommands and their flags (the public command-line interface).
 
+mod bench;
+mod calibration;
 mod check_config;
 mod demo;
 mod replay;
@@ -36,6 +38,10 @@ pub enum Command {
     Replay(replay::Args),
     /// Check a configuration file as `run` would, touching nothing else.
     CheckConfig(check_config::Args),
+    /// Benchmarks (accuracy against the simulator's truth).
+    Bench(bench::Args),
+    /// The saved calibration: show it, or reset it.
+    Calibration(calibration::Args),
 }
 
 impl Cli {
@@ -56,6 +62,8 @@ pub fn dispatch(cli: Cli) -> Result<(), String> {
         Command::Watch(a) => watch::run(a),
         Command::Replay(a) => replay::run(a),
         Command::CheckConfig(a) => check_config::run(a),
+        Command::Bench(a) => bench::run(a),
+        Command::Calibration(a) => calibration::run(a),
     }
 }
 

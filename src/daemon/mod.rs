@@ -89,7 +89,8 @@ impl DaemonHandle {
                 hub: hub.clone(),
                 stats: stats.clone(),
             };
-            let pipeline = Pipeline::new(cfg.core.clone());
+            let mut pipeline = Pipeline::new(cfg.core.clone());
+            restore_calibration(&cfg, &mut pipeline);
             let cfg = cfg.clone();
             let notifier = notify::Notifier::from_env();
             std::thread::Builder::new()
@@ -148,6 +149,30 @@ impl DaemonHandle {
         self.socket_id.remove_if_ours(&self.cfg.socket);
         tracing::info!("headingd stopped");
         pipeline
+    }
+}
+
+/// Continues from the configured state file, if any; any problem with it is
+/// said once and means a fresh start.
+pub(crate) fn restore_calibration(cfg: &Config, pipeline: &mut Pipeline) {
+    use crate::statefile::{load, set_aside, Loaded};
+    let Some(path) = &cfg.state_file else { return };
+    match load(path) {
+        Loaded::Missing => {
+            tracing::info!(path = %path.display(), "no saved calibration; starting fresh")
+        }
+        Loaded::Ok(st) => match pipeline.restore_calibration(&st) {
+            Ok(()) => {
+                tracing::info!(path = %path.display(), saved = %st.saved, learned = st.counters.learned, "calibration restored")
+            }
+            Err(why) => {
+                let moved = set_aside(path, crate::time::Timestamp::now().0 as u64 / 1_000_000);
+                tracing::warn!(path = %path.display(), moved_to = ?moved, reason = %why, "saved calibration not usable; starting fresh");
+            }
+        },
+        Loaded::Bad { reason, moved_to } => {
+            tracing::warn!(path = %path.display(), moved_to = ?moved_to, reason = %reason, "saved calibration not usable; starting fresh")
+        }
     }
 }
 

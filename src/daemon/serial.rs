@@ -20,6 +20,7 @@ use super::stats::Stats;
 use crate::config::Config;
 use crate::pipeline::Pipeline;
 use crate::report::{DeviceState, Status};
+use crate::statefile::Saver;
 use crate::time::Timestamp;
 use serialport::{DataBits, FlowControl, Parity, SerialPort, StopBits, TTYPort};
 use std::io::{self, Read};
@@ -69,6 +70,7 @@ pub fn run(
     notifier: Notifier,
 ) -> Pipeline {
     let mut r = Reader {
+        saver: start_saver(&cfg, &pipeline),
         tracker: Tracker::new(cfg.service.stale_after),
         cfg,
         pipeline,
@@ -104,12 +106,30 @@ pub fn run(
             None => {}
         }
     }
-    // Calibration persistence (issue #3) hooks in here: the port is closed,
-    // no more samples will come, clients are still connected.
+    // The port is closed, no more samples will come, clients are still
+    // connected: the calibration is saved now, before the daemon goes on to
+    // close them.
+    r.finish_saver();
     r.pipeline
 }
 
+fn start_saver(cfg: &Config, pipeline: &Pipeline) -> Option<Saver> {
+    let path = cfg.state_file.clone()?;
+    match Saver::new(path, cfg.save_interval) {
+        Ok(mut s) => {
+            s.mark_saved(pipeline.calibrator().counters().learned);
+            Some(s)
+        }
+        Err(e) => {
+            tracing::warn!(error = %e, "cannot start the calibration saver; calibration will not be kept");
+            None
+        }
+    }
+}
+
 struct Reader<'a> {
+    /// Saves the calibration periodically and at the end (issue #3).
+    saver: Option<Saver>,
     cfg: Config,
     pipeline: Pipeline,
     out: &'a Outputs,
@@ -190,10 +210,29 @@ impl Reader<'_> {
         }
     }
 
+    /// Saves the calibration one last time and stops the saver.
+    fn finish_saver(&mut self) {
+        if let Some(s) = self.saver.take() {
+            let learned = self.pipeline.calibrator().counters().learned;
+            if let Err(e) = s.finish(learned, self.pipeline.calibration_state()) {
+                tracing::warn!(error = %e, "cannot save the calibration at exit");
+            }
+        }
+    }
+
     fn reload(&mut self, new: Config) {
-        if new.core != self.cfg.core {
-            tracing::info!("core settings changed; the calibration starts again");
-            self.pipeline = Pipeline::new(new.core.clone());
+        if new.core != self.cfg.core || new.state_file != self.cfg.state_file {
+            // as a restart would: save under the old settings, then start
+            // from what the new state file holds
+            tracing::info!("core or state file settings changed; the calibration is saved and restored under the new ones");
+            self.finish_saver();
+            let mut p = Pipeline::new(new.core.clone());
+            super::restore_calibration(&new, &mut p);
+            self.pipeline = p;
+            self.saver = start_saver(&new, &self.pipeline);
+        } else if new.save_interval != self.cfg.save_interval {
+            self.finish_saver();
+            self.saver = start_saver(&new, &self.pipeline);
         }
         self.tracker = Tracker::new(new.service.stale_after);
         self.cfg = new;
@@ -239,6 +278,12 @@ impl Reader<'_> {
         let mut records = Vec::new();
         let mut line = Vec::with_capacity(1024);
         loop {
+            if let Some(s) = self.saver.as_mut() {
+                let p = &self.pipeline;
+                s.maybe_save(Instant::now(), p.calibrator().counters().learned, || {
+                    p.calibration_state()
+                });
+            }
             match control.try_recv() {
                 Ok(c) => return Ok(c),
                 Err(mpsc::TryRecvError::Disconnected) => return Ok(Control::Stop),
