@@ -59,13 +59,19 @@ fn headingd_bin() -> PathBuf {
     exe.parent().unwrap().parent().unwrap().join("headingd")
 }
 
-/// CPU seconds (user + system) of a process.
-fn cpu_s(pid: u32) -> f64 {
+/// CPU seconds (user, system) of a process.
+fn cpu_us(pid: u32) -> (f64, f64) {
     let s = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap();
     let after = &s[s.rfind(')').unwrap() + 2..];
     let f: Vec<&str> = after.split_whitespace().collect();
-    let ticks: f64 = f[11].parse::<f64>().unwrap() + f[12].parse::<f64>().unwrap();
-    ticks / unsafe { libc::sysconf(libc::_SC_CLK_TCK) } as f64
+    let tck = unsafe { libc::sysconf(libc::_SC_CLK_TCK) } as f64;
+    (f[11].parse::<f64>().unwrap() / tck, f[12].parse::<f64>().unwrap() / tck)
+}
+
+/// CPU seconds (user + system) of a process.
+fn cpu_s(pid: u32) -> f64 {
+    let (u, s) = cpu_us(pid);
+    u + s
 }
 
 fn rss_kib(pid: u32) -> u64 {
@@ -184,6 +190,7 @@ fn main() {
     let stop = AtomicBool::new(false);
     let period = Duration::from_secs_f64(1.0 / (a.rate * a.speed));
     let (c0, w0) = (cpu_s(pid), Instant::now());
+    let (u0, s0) = cpu_us(pid);
     let mut rss = Vec::new();
     let mut next_rss = w0;
     let mut cycle = Vec::with_capacity(64);
@@ -205,18 +212,21 @@ fn main() {
     }
     let elapsed = w0.elapsed().as_secs_f64();
     let cpu = (cpu_s(pid) - c0) / elapsed * 100.0;
+    let (u1, s1) = cpu_us(pid);
     rss.push(rss_kib(pid));
     let mut lat = reader.join().unwrap();
     let _ = child.kill();
     let _ = child.wait();
     let (first, last, max) = (rss[0], *rss.last().unwrap(), *rss.iter().max().unwrap());
     println!(
-        "| {:.0} Hz × {} | {:.0} s | {} samples | CPU {:.2} % of a core | RSS {} → {} KiB (max {}) | latency p50 {:.0} µs, p99 {:.0} µs, max {:.0} µs |",
+        "| {:.0} Hz × {} | {:.0} s | {} samples | CPU {:.2} % of a core (user {:.2}, system {:.2}) | RSS {} → {} KiB (max {}) | latency p50 {:.0} µs, p99 {:.0} µs, max {:.0} µs |",
         a.rate,
         a.speed,
         elapsed,
         lat.len(),
         cpu,
+        (u1 - u0) / elapsed * 100.0,
+        (s1 - s0) / elapsed * 100.0,
         first,
         last,
         max,
