@@ -65,7 +65,10 @@ fn cpu_us(pid: u32) -> (f64, f64) {
     let after = &s[s.rfind(')').unwrap() + 2..];
     let f: Vec<&str> = after.split_whitespace().collect();
     let tck = unsafe { libc::sysconf(libc::_SC_CLK_TCK) } as f64;
-    (f[11].parse::<f64>().unwrap() / tck, f[12].parse::<f64>().unwrap() / tck)
+    (
+        f[11].parse::<f64>().unwrap() / tck,
+        f[12].parse::<f64>().unwrap() / tck,
+    )
 }
 
 /// CPU seconds (user + system) of a process.

@@ -23,37 +23,50 @@ use std::io::Write;
 pub fn write_f64(out: &mut Vec<u8>, v: f64) {
     // serde_json switches to exponent notation below 1e-5
     if v.is_finite() && v.abs() < 1e9 && (v == 0.0 || v.abs() >= 1e-5) {
-        let scaled = (v * 1e6).round();
-        if scaled / 1e6 == v {
-            let neg = v.is_sign_negative();
-            let n = scaled.abs() as u64;
-            let (int, mut frac) = (n / 1_000_000, n % 1_000_000);
-            if neg {
+        let scaled = v * 1e6;
+        // nearest integer, half away from zero, without libm's round (a
+        // software routine on baseline x86_64); a wrong pick fails the
+        // exactness check below and takes the general path
+        let n = (scaled + 0.5f64.copysign(scaled)) as i64;
+        if n as f64 / 1e6 == v {
+            if v.is_sign_negative() {
                 out.push(b'-');
             }
+            let n = n.unsigned_abs();
+            let (int, frac) = (n / 1_000_000, (n % 1_000_000) as u32);
             write_u64(out, int);
             out.push(b'.');
             if frac == 0 {
                 out.push(b'0');
                 return;
             }
-            let mut digits = 6;
-            while frac % 10 == 0 {
-                frac /= 10;
-                digits -= 1;
+            // six digits as three pairs, then trailing zeros trimmed
+            let mut buf = [0u8; 6];
+            buf[0..2].copy_from_slice(&PAIRS[(frac / 10_000) as usize]);
+            buf[2..4].copy_from_slice(&PAIRS[(frac / 100 % 100) as usize]);
+            buf[4..6].copy_from_slice(&PAIRS[(frac % 100) as usize]);
+            let mut len = 6;
+            while buf[len - 1] == b'0' {
+                len -= 1;
             }
-            let mut buf = [b'0'; 6];
-            for i in (0..digits).rev() {
-                buf[i] = b'0' + (frac % 10) as u8;
-                frac /= 10;
-            }
-            out.extend_from_slice(&buf[..digits]);
+            out.extend_from_slice(&buf[..len]);
             return;
         }
     }
     // not a short decimal (or not finite: serde_json's own choice, null)
     let _ = serde_json::to_writer(&mut *out, &v);
 }
+
+/// "00" to "99".
+const PAIRS: [[u8; 2]; 100] = {
+    let mut t = [[0u8; 2]; 100];
+    let mut i = 0;
+    while i < 100 {
+        t[i] = [b'0' + (i / 10) as u8, b'0' + (i % 10) as u8];
+        i += 1;
+    }
+    t
+};
 
 fn write_u64(out: &mut Vec<u8>, mut n: u64) {
     let mut buf = [0u8; 20];
