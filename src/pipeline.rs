@@ -9,7 +9,7 @@
 //! The daemon, `replay`, `demo` and the tests all drive this one type, so a
 //! stream gives the same records however fast it is fed.
 
-use crate::attitude::tilt;
+use crate::attitude::{AttitudeConfig, AttitudeEngine};
 use crate::calib::{Calibrator, CalibratorConfig, MagStatus};
 use crate::protocol::witmotion::{DecodeCounters, Decoder, Packet, Scales};
 use crate::report::{Att, Cal, Record};
@@ -26,6 +26,9 @@ pub struct CoreConfig {
     pub calibrator: CalibratorConfig,
     /// Added to the magnetic heading to give the true heading, degrees east.
     pub declination_deg: f64,
+    /// The module's output rate: the time step when it sends no time.
+    pub rate_hz: f64,
+    pub attitude: AttitudeConfig,
 }
 
 impl Default for CoreConfig {
@@ -35,6 +38,8 @@ impl Default for CoreConfig {
             scales: Scales::default(),
             calibrator: CalibratorConfig::default(),
             declination_deg: 0.0,
+            rate_hz: 10.0,
+            attitude: AttitudeConfig::default(),
         }
     }
 }
@@ -52,10 +57,23 @@ pub struct Pipeline {
     decoder: Decoder,
     assembler: crate::assembler::Assembler,
     calibrator: Calibrator,
+    attitude: AttitudeEngine,
     samples: Vec<Sample>,
     last_cal: Option<(Timestamp, MagStatus)>,
     last_time: Option<Timestamp>,
+    last_module_time: bool,
     n_samples: u64,
+}
+
+/// The accelerometer reading if it shows gravity alone, as far as one
+/// sample can tell: its magnitude within 1 % of 1 g and, with a gyro, the
+/// body turning slower than 3°/s. The calibrator uses it for the dip test
+/// and its error probes only; in a turn or under braking it gets `None`
+/// rather than a tilted "up" that would look like a magnetic disturbance.
+fn quiet_accel(s: &Sample) -> Option<nalgebra::Vector3<f64>> {
+    let a = s.accel_g?;
+    let turning = s.gyro_dps.is_some_and(|w| w.norm() > 3.0);
+    ((a.norm() - 1.0).abs() < 0.01 && !turning).then_some(a)
 }
 
 /// Interval between CAL records, seconds of sample time.
@@ -65,12 +83,14 @@ impl Pipeline {
     pub fn new(cfg: CoreConfig) -> Pipeline {
         Pipeline {
             calibrator: Calibrator::new(cfg.calibrator.clone()),
+            attitude: AttitudeEngine::new(&cfg.attitude),
             cfg,
             decoder: Decoder::new(),
             assembler: crate::assembler::Assembler::new(),
             samples: Vec::new(),
             last_cal: None,
             last_time: None,
+            last_module_time: false,
             n_samples: 0,
         }
     }
@@ -109,20 +129,28 @@ impl Pipeline {
     /// One assembled sample through calibration and heading.
     pub fn process(&mut self, s: &Sample, out: &mut Vec<Record>) {
         self.n_samples += 1;
+        let dt_s = self.step_s(s);
         self.last_time = Some(s.time);
+        self.last_module_time = s.module_time;
+        let level = quiet_accel(s);
         let mag = s
             .mag_raw
-            .and_then(|raw| self.calibrator.update(&raw, s.accel_g.as_ref(), s.time));
+            .and_then(|raw| self.calibrator.update(&raw, level.as_ref(), s.time));
         let status = self.calibrator.status();
         let mut att = Att::new(self.cfg.device.clone(), s.time, status.letter());
         if let Some(a) = &s.accel_g {
             att.set_accel_g(a);
-            if let Some(t) = tilt::attitude(a, mag.as_ref()) {
-                let true_h = t
-                    .mheading_deg
-                    .map(|h| (h + self.cfg.declination_deg).rem_euclid(360.0));
-                att.set_angles(true_h, t.mheading_deg, t.pitch_deg, t.roll_deg, t.dip_deg);
-            }
+        }
+        if let Some(t) = self.attitude.update(s, mag.as_ref(), status, dt_s) {
+            let a = t.attitude;
+            let true_h = a
+                .mheading_deg
+                .map(|h| (h + self.cfg.declination_deg).rem_euclid(360.0));
+            att.set_angles(true_h, a.mheading_deg, a.pitch_deg, a.roll_deg, a.dip_deg);
+            att.rot = t
+                .rot_dpm
+                .filter(|r| r.is_finite())
+                .map(|r| crate::report::round(r, 2));
         }
         if let Some(m) = &mag {
             att.set_mag(m, self.cfg.calibrator.field_strength);
@@ -147,17 +175,44 @@ impl Pipeline {
         }
     }
 
-    /// The calibration state to save, stamped with the last sample's time.
-    pub fn calibration_state(&self) -> Option<crate::calib::state::CalState> {
-        self.calibrator.snapshot(&self.cfg.device, self.last_time?)
+    /// The time step to this sample: from the module's clock when both it
+    /// and the previous sample carry it (and it is plausible), else the
+    /// configured output rate. Never the host clock.
+    fn step_s(&self, s: &Sample) -> f64 {
+        let nominal = 1.0 / self.cfg.rate_hz;
+        match self.last_time {
+            Some(t) if s.module_time && self.last_module_time => {
+                let dt = s.time.secs_since(t);
+                if dt > 0.0 && dt <= 1.0 {
+                    dt
+                } else {
+                    nominal
+                }
+            }
+            _ => nominal,
+        }
     }
 
-    /// Continues from a saved calibration state.
+    /// The calibration state to save, stamped with the last sample's time;
+    /// it carries the gyro bias too.
+    pub fn calibration_state(&self) -> Option<crate::calib::state::CalState> {
+        let mut st = self
+            .calibrator
+            .snapshot(&self.cfg.device, self.last_time?)?;
+        st.gyro_bias_dps = self.attitude.gyro_bias_dps().map(|b| [b.x, b.y, b.z]);
+        Some(st)
+    }
+
+    /// Continues from a saved calibration state (and gyro bias).
     pub fn restore_calibration(
         &mut self,
         st: &crate::calib::state::CalState,
     ) -> Result<(), String> {
-        self.calibrator.restore(st)
+        self.calibrator.restore(st)?;
+        if let Some(b) = st.gyro_bias_dps {
+            self.attitude.set_gyro_bias_dps(&nalgebra::Vector3::from(b));
+        }
+        Ok(())
     }
 
     pub fn calibrator(&self) -> &Calibrator {

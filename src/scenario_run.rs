@@ -86,6 +86,7 @@ pub fn scenario_config(sc: &Scenario, device: &Path, dir: &Path) -> Config {
     };
     core.calibrator.field_strength = sc.field_strength();
     core.declination_deg = sc.declination_deg();
+    core.rate_hz = sc.rate_hz;
     Config {
         device_path: device.to_path_buf(),
         baud: 115_200,

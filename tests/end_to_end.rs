@@ -9,8 +9,12 @@ use headingd::sim::Scenario;
 
 #[test]
 fn paper_scenario_meets_its_targets_over_the_last_40_s() {
+    // The paper's own pipeline: its estimator and accelerometer-only tilt.
     let sc = Scenario::paper();
-    let r = common::run(&sc, 1, 100.0);
+    let r = common::run_with(&sc, 1, 100.0, |c| {
+        c.core.calibrator.estimator = headingd::calib::EstimatorKind::Rls;
+        c.core.attitude.mode = headingd::attitude::Mode::Tilt;
+    });
     common::assert_complete(&r);
     let last = stats_after(&r.track(), sc.duration_s - 40.0, 180.0);
     assert_eq!(last.n, 400);
@@ -41,7 +45,10 @@ fn paper_scenario_meets_its_targets_over_the_last_40_s() {
 #[test]
 fn general_case_anisotropic_iron_tumbling() {
     let sc = Scenario::tumble();
-    let r = common::run(&sc, 1, 100.0);
+    let r = common::run_with(&sc, 1, 100.0, |c| {
+        c.core.calibrator.estimator = headingd::calib::EstimatorKind::Rls;
+        c.core.attitude.mode = headingd::attitude::Mode::Tilt;
+    });
     common::assert_complete(&r);
     let last = stats_after(&r.track(), sc.duration_s - 40.0, 180.0);
     assert!(last.rms <= 0.4, "last 40 s RMS {:.3}", last.rms);
@@ -66,7 +73,13 @@ fn no_sample_flagged_n_is_off_by_more_than_2_degrees() {
             .filter(|p| p.mag_st == "N" && p.error.is_none_or(|e| e.abs() > 2.0))
             .map(|p| (p.t_s, p.error))
             .collect();
-        assert!(bad.is_empty(), "{}: N with error > 2 deg: {bad:?}", sc.name);
+        assert!(
+            bad.is_empty(),
+            "{}: {} N with error > 2 deg, the first: {:?}",
+            sc.name,
+            bad.len(),
+            &bad[..bad.len().min(5)]
+        );
         // the tumble covers the sphere, so the state must get there
         if sc.name == "tumble" {
             assert!(

@@ -5,6 +5,7 @@
 //! measures the estimators) and prints one table; [`svg`] draws the paper
 //! scenario's heading error over time.
 
+pub mod attitude;
 pub mod run;
 pub mod svg;
 pub mod table;

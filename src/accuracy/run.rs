@@ -1,6 +1,7 @@
 //! One scenario, one seed, one estimator through [`Pipeline`], with the
 //! figures the benchmark reports.
 
+use crate::attitude::Mode;
 use crate::calib::batch::BatchLs;
 use crate::calib::state::CalState;
 use crate::calib::{Calibration, EstimatorKind};
@@ -22,6 +23,9 @@ pub struct Outcome {
     pub track: Vec<Point>,
     /// `mag_st` per sample.
     pub status: Vec<String>,
+    /// Pitch and roll errors per sample, degrees (`None` without attitude).
+    pub pitch_err: Vec<Option<f64>>,
+    pub roll_err: Vec<Option<f64>>,
     /// The calibration in use at each sample.
     pub calibrations: Vec<Option<Calibration>>,
     /// Samples learned so far, per sample.
@@ -59,7 +63,7 @@ impl Outcome {
 }
 
 /// The core configuration the benchmark uses for a scenario.
-pub fn core_config(sc: &Scenario, estimator: EstimatorKind) -> CoreConfig {
+pub fn core_config(sc: &Scenario, estimator: EstimatorKind, mode: Mode) -> CoreConfig {
     let mut core = CoreConfig {
         device: Arc::from("bench"),
         ..CoreConfig::default()
@@ -67,6 +71,8 @@ pub fn core_config(sc: &Scenario, estimator: EstimatorKind) -> CoreConfig {
     core.calibrator.field_strength = sc.field_strength();
     core.calibrator.estimator = estimator;
     core.declination_deg = sc.declination_deg();
+    core.rate_hz = sc.rate_hz;
+    core.attitude.mode = mode;
     core
 }
 
@@ -75,9 +81,10 @@ pub fn run_scenario(
     sc: &Scenario,
     seed: u64,
     estimator: EstimatorKind,
+    mode: Mode,
     restore: Option<&CalState>,
 ) -> Outcome {
-    let core = core_config(sc, estimator);
+    let core = core_config(sc, estimator, mode);
     let mut p = Pipeline::new(core.clone());
     if let Some(st) = restore {
         // a failed restore would show as a fresh start in the figures
@@ -88,6 +95,8 @@ pub fn run_scenario(
     let mut out = Outcome {
         track: Vec::with_capacity(sim.len()),
         status: Vec::with_capacity(sim.len()),
+        pitch_err: Vec::with_capacity(sim.len()),
+        roll_err: Vec::with_capacity(sim.len()),
         calibrations: Vec::with_capacity(sim.len()),
         learned: Vec::with_capacity(sim.len()),
         sim: Vec::new(),
@@ -102,6 +111,9 @@ pub fn run_scenario(
                     out.track
                         .push((s.t_s, a.mheading.map(|h| angle_diff_deg(h, s.mheading_deg))));
                     out.status.push(a.mag_st.to_string());
+                    out.pitch_err.push(a.pitch.map(|p| p - s.pitch_deg));
+                    out.roll_err
+                        .push(a.roll.map(|r| angle_diff_deg(r, s.roll_deg)));
                     out.calibrations.push(p.calibrator().current().copied());
                     out.learned.push(p.calibrator().counters().learned);
                 }

@@ -1,6 +1,7 @@
 //! The benchmark's rows and how they print.
 
 use super::run::{run_batch, run_scenario, Outcome};
+use crate::attitude::Mode;
 use crate::calib::{coverage, Calibration, EstimatorKind};
 use crate::eval::{stats_after, ErrorStats};
 use crate::sim::Scenario;
@@ -145,8 +146,8 @@ pub fn run_all(seeds: u64) -> Vec<Row> {
                 let restored = case
                     .before
                     .as_ref()
-                    .and_then(|b| run_scenario(b, seed + 1000, est, None).state);
-                let o = run_scenario(&case.scenario, seed, est, restored.as_ref());
+                    .and_then(|b| run_scenario(b, seed + 1000, est, Mode::Tilt, None).state);
+                let o = run_scenario(&case.scenario, seed, est, Mode::Tilt, restored.as_ref());
                 row.add(&case.scenario, &o);
             }
             rows.push(row);

@@ -443,6 +443,7 @@ impl Calibrator {
             cells: self.coverage.to_rows(),
             noise: self.noise.clone(),
             detector: self.detector.clone(),
+            gyro_bias_dps: None,
         })
     }
 

@@ -36,6 +36,9 @@ pub struct CalState {
     pub cells: Vec<[f64; 4]>,
     pub noise: NoiseEstimator,
     pub detector: Detector,
+    /// The attitude filter's gyro bias, °/s (absent in files from before it).
+    #[serde(default)]
+    pub gyro_bias_dps: Option<[f64; 3]>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -3,6 +3,7 @@
 
 use headingd::accuracy::svg::{chart, Series};
 use headingd::accuracy::{run_scenario, table};
+use headingd::attitude::Mode;
 use headingd::calib::EstimatorKind;
 use headingd::sim::Scenario;
 use std::path::PathBuf;
@@ -24,18 +25,34 @@ pub enum What {
         #[arg(long, value_name = "FILE")]
         svg: Option<PathBuf>,
     },
+    /// Heading, pitch and roll of each attitude mode, driving and still.
+    Attitude {
+        /// Noise seeds per scenario.
+        #[arg(long, default_value_t = 3)]
+        seeds: u64,
+    },
 }
 
 pub fn run(a: Args) -> Result<(), String> {
     match a.what {
+        What::Attitude { seeds } => {
+            let started = std::time::Instant::now();
+            let rows = headingd::accuracy::attitude::run_all(seeds.max(1));
+            print!(
+                "{}",
+                headingd::accuracy::attitude::markdown(&rows, seeds.max(1))
+            );
+            eprintln!("bench attitude: {:.1} s", started.elapsed().as_secs_f64());
+            Ok(())
+        }
         What::Accuracy { seeds, svg } => {
             let started = std::time::Instant::now();
             let rows = table::run_all(seeds.max(1));
             print!("{}", table::markdown(&rows, seeds.max(1)));
             if let Some(path) = svg {
                 let sc = Scenario::paper();
-                let rls = run_scenario(&sc, 1, EstimatorKind::Rls, None);
-                let als = run_scenario(&sc, 1, EstimatorKind::Als, None);
+                let rls = run_scenario(&sc, 1, EstimatorKind::Rls, Mode::Tilt, None);
+                let als = run_scenario(&sc, 1, EstimatorKind::Als, Mode::Tilt, None);
                 let text = chart(
                     "Paper scenario (seed 1): |heading error| of the online estimate",
                     sc.duration_s,

@@ -5,6 +5,7 @@
 //! the paper's RLS run on the same samples beside the daemon's default.
 
 use headingd::accuracy::run_scenario;
+use headingd::attitude::Mode;
 use headingd::calib::{Calibration, EstimatorKind};
 use headingd::eval::{converged_at, stats_after, ErrorStats};
 use headingd::scenario_run::{errors_with, run_over_pty, AttPoint, RunResult};
@@ -111,7 +112,7 @@ fn fmt_stats(s: ErrorStats) -> String {
 
 fn summary(sc: &Scenario, seed: u64, r: &RunResult) {
     // The paper's estimator on the very same samples, in-process.
-    let rls = run_scenario(sc, seed, EstimatorKind::Rls, None);
+    let rls = run_scenario(sc, seed, EstimatorKind::Rls, Mode::Tilt, None);
     let cols = [
         Column {
             track: rls.track.clone(),

@@ -17,6 +17,10 @@ pub struct Args {
     /// Decode and compute but write no records (for timing the core alone).
     #[arg(long)]
     pub quiet: bool,
+    /// Continue from this calibration state if it exists, and save the
+    /// state reached at the end of the file there.
+    #[arg(long, value_name = "PATH")]
+    pub state_file: Option<PathBuf>,
 }
 
 pub fn run(a: Args) -> Result<(), String> {
@@ -26,6 +30,15 @@ pub fn run(a: Args) -> Result<(), String> {
     // A file has no read times: samples without module time are stamped at
     // the configured output rate from the Unix epoch, so output is repeatable.
     let mut p = Pipeline::new(cfg.core.clone()).with_synthetic_clock(Timestamp(0), cfg.rate_hz);
+    if let Some(path) = &a.state_file {
+        match headingd::statefile::peek(path) {
+            Ok(Some(st)) => p
+                .restore_calibration(&st)
+                .map_err(|e| format!("{}: {e}", path.display()))?,
+            Ok(None) => {}
+            Err(e) => return Err(format!("{}: {e}", path.display())),
+        }
+    }
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::with_capacity(1 << 16, stdout.lock());
     let mut records = Vec::new();
@@ -51,6 +64,9 @@ pub fn run(a: Args) -> Result<(), String> {
     p.finish(&mut records);
     emit(&mut records).map_err(|e| e.to_string())?;
     out.flush().map_err(|e| e.to_string())?;
+    if let (Some(path), Some(st)) = (&a.state_file, p.calibration_state()) {
+        headingd::statefile::save(path, &st).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
     let secs = started.elapsed().as_secs_f64();
     let c = p.counters();
     eprintln!(

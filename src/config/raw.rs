@@ -13,7 +13,39 @@ pub struct RawConfig {
     pub output: RawOutput,
     pub heading: RawHeading,
     pub magnetometer: RawMagnetometer,
+    pub attitude: RawAttitude,
     pub calibration: RawCalibration,
+}
+
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawAttitude {
+    /// "ahrs" (gyro-aided; the default) or "tilt" (accelerometer only).
+    pub mode: crate::attitude::Mode,
+    /// "car" (lateral force = speed × yaw rate) or "generic".
+    pub vehicle: crate::attitude::ahrs::Vehicle,
+    /// Gyro white noise per sample, °/s.
+    pub gyro_noise_dps: f64,
+    /// Gyro bias random walk, °/s per √s.
+    pub gyro_bias_walk_dps: f64,
+    /// Accelerometer noise plus what the vehicle model leaves out, g.
+    pub accel_noise_g: f64,
+    /// Heading noise of one magnetometer reading, degrees.
+    pub heading_noise_deg: f64,
+}
+
+impl Default for RawAttitude {
+    fn default() -> RawAttitude {
+        let a = crate::attitude::AttitudeConfig::default();
+        RawAttitude {
+            mode: a.mode,
+            vehicle: a.ahrs.vehicle,
+            gyro_noise_dps: a.ahrs.gyro_noise_dps,
+            gyro_bias_walk_dps: a.ahrs.gyro_bias_walk_dps,
+            accel_noise_g: a.ahrs.accel_noise_g,
+            heading_noise_deg: a.ahrs.heading_noise_deg,
+        }
+    }
 }
 
 #[derive(Clone, Debug, Deserialize, PartialEq)]

@@ -3,6 +3,8 @@
 
 use super::raw::{ProtocolName, RawConfig};
 use super::{Config, ConfigError};
+use crate::attitude::ahrs::AhrsConfig;
+use crate::attitude::AttitudeConfig;
 use crate::calib::als::AlsSettings;
 use crate::calib::disturbance::DisturbanceConfig;
 use crate::calib::rls::RlsSettings;
@@ -146,6 +148,18 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
                 stability_window_s: m.stability_window_s,
             },
             declination_deg: h.declination_deg,
+            rate_hz: d.rate_hz,
+            attitude: AttitudeConfig {
+                mode: raw.attitude.mode,
+                ahrs: AhrsConfig {
+                    vehicle: raw.attitude.vehicle,
+                    gyro_noise_dps: raw.attitude.gyro_noise_dps,
+                    gyro_bias_walk_dps: raw.attitude.gyro_bias_walk_dps,
+                    accel_noise_g: raw.attitude.accel_noise_g,
+                    heading_noise_deg: raw.attitude.heading_noise_deg,
+                    ..AhrsConfig::default()
+                },
+            },
         },
     })
 }

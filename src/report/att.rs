@@ -26,6 +26,9 @@ pub struct Att {
     pub pitch: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub roll: Option<f64>,
+    /// Rate of turn, °/min; negative = turning to port.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rot: Option<f64>,
     /// Field angle below the horizontal, degrees.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dip: Option<f64>,
@@ -74,6 +77,7 @@ impl Att {
             mheading: None,
             pitch: None,
             roll: None,
+            rot: None,
             dip: None,
             mag_len: None,
             mag_x: None,

@@ -47,7 +47,20 @@ pub fn generate(sc: &Scenario, seed: u64) -> Vec<SimSample> {
             let raw = sc.m_inv * h_body + sc.h0 + noise3(&mut rng, sc.mag_noise);
             let counts =
                 (raw * sc.counts_per_unit).map(|v| v.round().clamp(-32768.0, 32767.0) as i16);
-            let accel_g = r.transpose() * Vector3::z() + noise3(&mut rng, sc.accel_noise_g);
+            let vibration = Vector3::new(0.3, 0.5, 1.0)
+                * sc.vibration_g
+                * (std::f64::consts::TAU * 13.7 * t_s).sin();
+            // a bump: a tenth of a second of vertical jolt, about every 5 s
+            let bump = if sc.bumps_g > 0.0 && (t_s * 10.0).floor() as u64 % 50 == 17 {
+                Vector3::z() * sc.bumps_g * (t_s * 31.4).sin().signum()
+            } else {
+                Vector3::zeros()
+            };
+            let accel_g = r.transpose() * Vector3::z()
+                + sc.motion.kinematic_accel_ms2(t_s) / crate::report::att::G_MS2
+                + vibration
+                + bump
+                + noise3(&mut rng, sc.accel_noise_g);
             let gyro_dps = sc.motion.body_rate_dps(t_s)
                 + sc.gyro_bias_dps
                 + noise3(&mut rng, sc.gyro_noise_dps);

@@ -3,6 +3,7 @@
 //! Pure parts ([`scenario`], [`motion`], [`generate`], [`stream`]) make the
 //! bytes; [`link`] is the only I/O: a pseudo-terminal pair and a paced writer.
 
+pub mod car;
 pub mod generate;
 pub mod link;
 pub mod motion;

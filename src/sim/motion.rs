@@ -26,6 +26,9 @@ pub enum Motion {
     /// (`DRIVE_LEGS`, repeated), pitch and roll within ±`tilt_deg` (slow
     /// sinusoids: road grade, camber).
     Drive { tilt_deg: f64 },
+    /// A car ([`super::car`]): speed, turns, stops, and the specific force
+    /// they cause; pitch and roll from the road (±`tilt_deg`) and the lean.
+    Car { tilt_deg: f64 },
 }
 
 /// A drive's legs: (seconds, yaw rate °/s counter-clockwise). One lap takes
@@ -115,6 +118,11 @@ impl Motion {
                     12.0 * t_s + 30.0 * w(53.0).sin(),
                 ]
             }
+            Motion::Car { tilt_deg } => {
+                let c = super::car::state(t_s);
+                let (pitch, roll) = c.pitch_roll_deg(*tilt_deg);
+                [pitch, roll, c.yaw_deg]
+            }
             Motion::Drive { tilt_deg } => {
                 let w = |period: f64| std::f64::consts::TAU * t_s / period;
                 [
@@ -137,6 +145,14 @@ impl Motion {
         cnb.matrix() * flu_to_rfu
     }
 
+    /// Acceleration of the body other than gravity, body axes, m/s².
+    pub fn kinematic_accel_ms2(&self, t_s: f64) -> Vector3<f64> {
+        match self {
+            Motion::Car { .. } => super::car::state(t_s).kinematic_accel_ms2(),
+            _ => Vector3::zeros(),
+        }
+    }
+
     /// Body angular rate (our axes), °/s, by a central difference.
     pub fn body_rate_dps(&self, t_s: f64) -> Vector3<f64> {
         let d = 1e-5;
@@ -154,14 +170,7 @@ impl Motion {
     }
 }
 
-/// Heading (clockwise from north), pitch and roll, degrees, of a body attitude.
-pub fn heading_pitch_roll_deg(body_to_enu: &Matrix3<f64>) -> (f64, f64, f64) {
-    let r = body_to_enu;
-    let heading = r[(0, 0)].atan2(r[(1, 0)]).to_degrees().rem_euclid(360.0);
-    let pitch = r[(2, 0)].atan2(r[(2, 1)].hypot(r[(2, 2)])).to_degrees();
-    let roll = r[(2, 1)].atan2(r[(2, 2)]).to_degrees();
-    (heading, pitch, roll)
-}
+pub use crate::attitude::frames::heading_pitch_roll_deg;
 
 #[cfg(test)]
 mod tests {

@@ -28,6 +28,11 @@ pub struct Scenario {
     pub accel_noise_g: f64,
     pub gyro_noise_dps: f64,
     pub gyro_bias_dps: Vector3<f64>,
+    /// Engine and road vibration: amplitude of a 13.7 Hz shake, g.
+    pub vibration_g: f64,
+    /// Road bumps: vertical jolts of this size (g), about one every 5 s,
+    /// each a tenth of a second long.
+    pub bumps_g: f64,
     pub motion: Motion,
     /// Time of the first sample.
     pub start: Timestamp,
@@ -45,7 +50,15 @@ pub struct FieldDisturbance {
     pub factor: f64,
 }
 
-pub const NAMES: &[&str] = &["paper", "aniso", "tumble", "yaw", "disturb"];
+pub const NAMES: &[&str] = &[
+    "paper",
+    "aniso",
+    "tumble",
+    "yaw",
+    "disturb",
+    "drive",
+    "drive-rough",
+];
 
 impl Scenario {
     /// Section 3.1 of the paper: IGRF field at Harbin, 10 Hz for 200 s,
@@ -63,6 +76,8 @@ impl Scenario {
             accel_noise_g: 0.0,
             gyro_noise_dps: 0.0,
             gyro_bias_dps: Vector3::zeros(),
+            vibration_g: 0.0,
+            bumps_g: 0.0,
             motion: Motion::EulerRates(paper_table1()),
             start: Timestamp::from_civil(2026, 1, 1, 0, 0, 0, 0).unwrap_or_default(),
             send_time: true,
@@ -93,6 +108,36 @@ impl Scenario {
             motion: Motion::Drive { tilt_deg: 3.0 },
             start: Timestamp::from_civil(2026, 1, 2, 8, 0, 0, 0).unwrap_or_default(),
             ..Scenario::aniso()
+        }
+    }
+
+    /// Five minutes in a car at 50 Hz (turns at 8-12°/s with 0.13-0.26 g
+    /// of lateral force, acceleration and braking up to 0.3 g, two stops,
+    /// road tilt ±2°, 0.15 g bumps, the module 1.5 m ahead of the rear
+    /// axle), with a real IMU's errors: accelerometer noise 5 mg, gyro noise
+    /// 0.05°/s and bias about 0.2°/s. The `aniso` sensor and
+    /// field, so it can follow a restored `aniso` calibration.
+    pub fn drive() -> Scenario {
+        Scenario {
+            name: "drive",
+            rate_hz: 50.0,
+            duration_s: 300.0,
+            accel_noise_g: 0.005,
+            gyro_noise_dps: 0.05,
+            gyro_bias_dps: Vector3::new(0.2, -0.15, 0.2),
+            bumps_g: 0.15,
+            motion: Motion::Car { tilt_deg: 2.0 },
+            start: Timestamp::from_civil(2026, 1, 3, 9, 0, 0, 0).unwrap_or_default(),
+            ..Scenario::aniso()
+        }
+    }
+
+    /// The drive with engine and road vibration (0.05 g at 13.7 Hz).
+    pub fn drive_rough() -> Scenario {
+        Scenario {
+            name: "drive-rough",
+            vibration_g: 0.05,
+            ..Scenario::drive()
         }
     }
 
@@ -129,6 +174,8 @@ impl Scenario {
             "tumble" => Some(Scenario::tumble()),
             "yaw" => Some(Scenario::yaw()),
             "disturb" => Some(Scenario::disturb()),
+            "drive" => Some(Scenario::drive()),
+            "drive-rough" => Some(Scenario::drive_rough()),
             _ => None,
         }
     }

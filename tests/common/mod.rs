@@ -19,6 +19,13 @@ pub fn run(sc: &Scenario, seed: u64, speed: f64) -> RunResult {
         .expect("scenario run")
 }
 
+/// The same with the daemon's configuration adjusted first.
+pub fn run_with(sc: &Scenario, seed: u64, speed: f64, tweak: impl FnOnce(&mut headingd::config::Config)) -> RunResult {
+    runtime()
+        .block_on(run_over_pty(sc, seed, speed, tweak, |_, _| {}))
+        .expect("scenario run")
+}
+
 /// Asserts one ATT per simulated sample, in order, none lost or unmatched.
 pub fn assert_complete(r: &RunResult) {
     assert_eq!(r.unmatched, 0, "ATT records with unknown times");
