@@ -22,11 +22,16 @@
 
 pub mod assembler;
 pub mod attitude;
+pub mod baud;
 pub mod calib;
+pub mod capture;
 pub mod client;
 pub mod config;
 pub mod daemon;
 pub mod eval;
+pub mod geomag;
+pub mod mounting;
+pub mod nmea;
 pub mod pipeline;
 pub mod protocol;
 pub mod report;

@@ -11,7 +11,8 @@
 
 use crate::attitude::tilt;
 use crate::calib::{Calibrator, CalibratorConfig, MagStatus};
-use crate::protocol::witmotion::{DecodeCounters, Decoder, Packet, Scales};
+use crate::protocol::witmotion::Scales;
+use crate::protocol::{DecodeCounters, ModuleDecoder, ProtocolSetting};
 use crate::report::{Att, Cal, Record};
 use crate::sample::Sample;
 use crate::time::Timestamp;
@@ -23,9 +24,18 @@ pub struct CoreConfig {
     /// Reported as `device` in every record.
     pub device: Arc<str>,
     pub scales: Scales,
+    /// Which module family the bytes are, or `auto`.
+    pub protocol: ProtocolSetting,
     pub calibrator: CalibratorConfig,
     /// Added to the magnetic heading to give the true heading, degrees east.
     pub declination_deg: f64,
+    /// Sensor-to-body rotation, applied before calibration and attitude.
+    pub mounting: crate::mounting::Mounting,
+    /// Where the vehicle is: declination from the World Magnetic Model for
+    /// the sample's date, unless `declination_set`.
+    pub location: Option<crate::geomag::Location>,
+    /// Whether `declination_deg` was configured (it overrides the model).
+    pub declination_set: bool,
 }
 
 impl Default for CoreConfig {
@@ -33,8 +43,12 @@ impl Default for CoreConfig {
         CoreConfig {
             device: Arc::from("sim"),
             scales: Scales::default(),
+            protocol: ProtocolSetting::default(),
             calibrator: CalibratorConfig::default(),
             declination_deg: 0.0,
+            mounting: crate::mounting::Mounting::identity(),
+            location: None,
+            declination_set: false,
         }
     }
 }
@@ -49,10 +63,10 @@ pub struct CoreCounters {
 
 pub struct Pipeline {
     cfg: CoreConfig,
-    decoder: Decoder,
-    assembler: crate::assembler::Assembler,
+    decoder: ModuleDecoder,
     calibrator: Calibrator,
     samples: Vec<Sample>,
+    declination: crate::geomag::Declination,
     last_cal: Option<(Timestamp, MagStatus)>,
     n_samples: u64,
 }
@@ -64,9 +78,12 @@ impl Pipeline {
     pub fn new(cfg: CoreConfig) -> Pipeline {
         Pipeline {
             calibrator: Calibrator::new(cfg.calibrator.clone()),
+            decoder: ModuleDecoder::new(cfg.protocol, cfg.scales),
+            declination: match cfg.location {
+                Some(at) if !cfg.declination_set => crate::geomag::Declination::model(at),
+                _ => crate::geomag::Declination::Fixed(cfg.declination_deg),
+            },
             cfg,
-            decoder: Decoder::new(),
-            assembler: crate::assembler::Assembler::new(),
             samples: Vec::new(),
             last_cal: None,
             n_samples: 0,
@@ -76,23 +93,19 @@ impl Pipeline {
     /// For byte streams with no read times (files): samples without module
     /// time are stamped at `rate_hz` from `start`.
     pub fn with_synthetic_clock(mut self, start: Timestamp, rate_hz: f64) -> Pipeline {
-        self.assembler = std::mem::take(&mut self.assembler).with_synthetic_clock(start, rate_hz);
+        self.decoder = self.decoder.with_synthetic_clock(start, rate_hz);
         self
     }
 
     /// Feeds bytes read at `host_time`; records for completed samples go to `out`.
     pub fn push(&mut self, bytes: &[u8], host_time: Timestamp, out: &mut Vec<Record>) {
-        self.decoder.push(bytes);
-        while let Some(frame) = self.decoder.next_frame() {
-            let packet = Packet::parse(&frame, &self.cfg.scales);
-            self.assembler.push(&packet, host_time, &mut self.samples);
-        }
+        self.decoder.push(bytes, host_time, &mut self.samples);
         self.drain_samples(out);
     }
 
     /// Ends the stream: a cycle still waiting for its last packet is emitted.
     pub fn finish(&mut self, out: &mut Vec<Record>) {
-        self.assembler.finish(&mut self.samples);
+        self.decoder.finish(&mut self.samples);
         self.drain_samples(out);
     }
 
@@ -107,6 +120,9 @@ impl Pipeline {
     /// One assembled sample through calibration and heading.
     pub fn process(&mut self, s: &Sample, out: &mut Vec<Record>) {
         self.n_samples += 1;
+        let mounted = self.cfg.mounting.apply(s);
+        let s = &mounted;
+        let declination = self.declination.at(s.time);
         let mag = s
             .mag_raw
             .and_then(|raw| self.calibrator.update(&raw, s.time));
@@ -117,7 +133,7 @@ impl Pipeline {
             if let Some(t) = tilt::attitude(a, mag.as_ref()) {
                 let true_h = t
                     .mheading_deg
-                    .map(|h| (h + self.cfg.declination_deg).rem_euclid(360.0));
+                    .and_then(|h| declination.map(|d| (h + d).rem_euclid(360.0)));
                 att.set_angles(true_h, t.mheading_deg, t.pitch_deg, t.roll_deg, t.dip_deg);
             }
         }
@@ -153,7 +169,7 @@ impl Pipeline {
         CoreCounters {
             decode: self.decoder.counters(),
             samples: self.n_samples,
-            empty_cycles: self.assembler.empty_cycles,
+            empty_cycles: self.decoder.empty_cycles(),
         }
     }
 }

@@ -86,6 +86,7 @@ pub fn scenario_config(sc: &Scenario, device: &Path, dir: &Path) -> Config {
     };
     core.calibrator.field_strength = sc.field_strength();
     core.declination_deg = sc.declination_deg();
+    core.declination_set = true;
     Config {
         device_path: device.to_path_buf(),
         baud: 115_200,
@@ -94,6 +95,9 @@ pub fn scenario_config(sc: &Scenario, device: &Path, dir: &Path) -> Config {
         client_queue: 4096,
         client_timeout: Duration::from_secs(5),
         core,
+        baud_auto: false,
+        nmea: None,
+        capture: None,
     }
 }
 

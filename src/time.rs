@@ -64,6 +64,35 @@ impl Timestamp {
         Some(Timestamp(secs * 1_000_000 + i64::from(millis) * 1000))
     }
 
+    /// Parses what [`Display`](fmt::Display) prints (`2026-01-01T00:00:00.100Z`;
+    /// the fraction may have 0 to 6 digits). `None` for anything else.
+    pub fn parse_iso(s: &str) -> Option<Timestamp> {
+        let s = s.strip_suffix('Z')?;
+        let (date, time) = s.split_once('T')?;
+        let mut d = date.split('-');
+        let (y, mo, da) = (
+            d.next()?.parse().ok()?,
+            d.next()?.parse().ok()?,
+            d.next()?.parse().ok()?,
+        );
+        let (hms, frac) = time.split_once('.').unwrap_or((time, ""));
+        let mut t = hms.split(':');
+        let (h, mi, se) = (
+            t.next()?.parse().ok()?,
+            t.next()?.parse().ok()?,
+            t.next()?.parse().ok()?,
+        );
+        if d.next().is_some()
+            || t.next().is_some()
+            || frac.len() > 6
+            || !frac.bytes().all(|b| b.is_ascii_digit())
+        {
+            return None;
+        }
+        let micros: i64 = format!("{frac:0<6}").parse().ok()?;
+        Timestamp::from_civil(y, mo, da, h, mi, se, 0).map(|t| Timestamp(t.0 + micros))
+    }
+
     /// The civil UTC fields: (year, month, day, hour, minute, second, microsecond).
     pub fn to_civil(self) -> (i32, u32, u32, u32, u32, u32, u32) {
         let secs = self.0.div_euclid(1_000_000);
@@ -165,6 +194,29 @@ mod tests {
             Timestamp(t.0 + 899_600).to_string(),
             "2026-01-01T00:00:01.000Z"
         );
+    }
+
+    #[test]
+    fn iso_parse_inverts_display() {
+        let t = Timestamp::from_civil(2026, 12, 14, 16, 5, 9, 250).unwrap();
+        assert_eq!(Timestamp::parse_iso(&t.to_string()), Some(t));
+        assert_eq!(
+            Timestamp::parse_iso("2026-01-01T00:00:00Z"),
+            Timestamp::from_civil(2026, 1, 1, 0, 0, 0, 0)
+        );
+        assert_eq!(
+            Timestamp::parse_iso("1970-01-01T00:00:00.000001Z"),
+            Some(Timestamp(1))
+        );
+        for bad in [
+            "",
+            "2026-01-01T00:00:00",
+            "2026-13-01T00:00:00Z",
+            "2026-01-01T00:00:00.1234567Z",
+            "x",
+        ] {
+            assert_eq!(Timestamp::parse_iso(bad), None, "{bad}");
+        }
     }
 
     #[test]

@@ -17,6 +17,15 @@ pub struct Args {
     /// Client socket (overrides output.socket).
     #[arg(long, value_name = "PATH")]
     pub socket: Option<PathBuf>,
+    /// Serve NMEA 0183 over TCP at ADDR, e.g. 127.0.0.1:10110 (overrides output.nmea_tcp).
+    #[arg(long = "nmea-tcp", value_name = "ADDR")]
+    pub nmea_tcp: Option<String>,
+    /// Latitude, degrees north, for true heading (overrides location.lat).
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
+    pub lat: Option<f64>,
+    /// Longitude, degrees east, for true heading (overrides location.lon).
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
+    pub lon: Option<f64>,
 }
 
 pub fn run(a: Args) -> Result<(), String> {
@@ -26,6 +35,9 @@ pub fn run(a: Args) -> Result<(), String> {
             device: a.device,
             baud: a.baud,
             socket: a.socket,
+            nmea_tcp: a.nmea_tcp,
+            lat: a.lat,
+            lon: a.lon,
         },
     )
     .map_err(|e| e.to_string())?;

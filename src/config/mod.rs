@@ -24,6 +24,12 @@ pub struct Config {
     pub client_queue: usize,
     pub client_timeout: std::time::Duration,
     pub core: CoreConfig,
+    /// `device.baud = "auto"`: probe the usual rates (`baud` is then the first).
+    pub baud_auto: bool,
+    /// NMEA 0183 over TCP, when configured.
+    pub nmea: Option<crate::nmea::NmeaOutput>,
+    /// Raw byte capture, when configured.
+    pub capture: Option<crate::capture::CaptureConfig>,
 }
 
 /// Why a configuration was refused; the text names the file and key.
@@ -44,6 +50,11 @@ pub struct Overrides {
     pub device: Option<PathBuf>,
     pub baud: Option<u32>,
     pub socket: Option<PathBuf>,
+    /// `--nmea-tcp ADDR` (overrides output.nmea_tcp).
+    pub nmea_tcp: Option<String>,
+    /// `--lat`, `--lon` (override location.lat, location.lon).
+    pub lat: Option<f64>,
+    pub lon: Option<f64>,
 }
 
 /// Parses TOML text; `origin` names the file in messages.
@@ -70,10 +81,19 @@ pub fn load(path: Option<&Path>, overrides: &Overrides) -> Result<Config, Config
         raw.device.path = d.clone();
     }
     if let Some(b) = overrides.baud {
-        raw.device.baud = b;
+        raw.device.baud = raw::RawBaud::Rate(b);
     }
     if let Some(s) = &overrides.socket {
         raw.output.socket = s.clone();
+    }
+    if let Some(a) = &overrides.nmea_tcp {
+        raw.output.nmea_tcp = Some(a.clone());
+    }
+    if let Some(v) = overrides.lat {
+        raw.location.lat = Some(v);
+    }
+    if let Some(v) = overrides.lon {
+        raw.location.lon = Some(v);
     }
     validate::validate(&raw)
 }

@@ -12,12 +12,18 @@ pub struct RawConfig {
     pub output: RawOutput,
     pub heading: RawHeading,
     pub magnetometer: RawMagnetometer,
+    pub location: RawLocation,
+    pub capture: RawCapture,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum ProtocolName {
     Witmotion,
+    Vectornav,
+    Hipnuc,
+    /// Detect the family from the bytes.
+    Auto,
 }
 
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -25,9 +31,11 @@ pub enum ProtocolName {
 pub struct RawDevice {
     /// Serial device path.
     pub path: PathBuf,
-    /// Line speed, bits/s.
-    pub baud: u32,
+    /// Line speed, bits/s, or "auto" (try the usual rates).
+    pub baud: RawBaud,
     pub protocol: ProtocolName,
+    /// Sensor-to-body rotation: named axes or a 3×3 matrix.
+    pub mounting: RawMounting,
     /// The module's output rate, Hz (used for any dt when it sends no time).
     pub rate_hz: f64,
     /// Accelerometer full scale, g (module register 0x21).
@@ -40,8 +48,9 @@ impl Default for RawDevice {
     fn default() -> RawDevice {
         RawDevice {
             path: PathBuf::from("/dev/ttyUSB0"),
-            baud: 9600,
+            baud: RawBaud::Rate(9600),
             protocol: ProtocolName::Witmotion,
+            mounting: RawMounting::Named("x-forward,z-up".into()),
             rate_hz: 10.0,
             accel_range_g: 16.0,
             gyro_range_dps: 2000.0,
@@ -58,6 +67,10 @@ pub struct RawOutput {
     pub client_queue: usize,
     /// A client whose socket stays full this long is dropped, seconds.
     pub client_timeout_s: f64,
+    /// NMEA 0183 over TCP: address to listen on; absent = off.
+    pub nmea_tcp: Option<String>,
+    /// Most NMEA bursts per second of sample time.
+    pub nmea_rate_hz: f64,
 }
 
 impl Default for RawOutput {
@@ -66,6 +79,8 @@ impl Default for RawOutput {
             socket: PathBuf::from("/run/headingd/headingd.sock"),
             client_queue: 1024,
             client_timeout_s: 5.0,
+            nmea_tcp: None,
+            nmea_rate_hz: 10.0,
         }
     }
 }
@@ -74,7 +89,8 @@ impl Default for RawOutput {
 #[serde(deny_unknown_fields, default)]
 pub struct RawHeading {
     /// Magnetic declination, degrees, east positive: heading = mheading + this.
-    pub declination_deg: f64,
+    /// Absent: from the World Magnetic Model when `[location]` is set, else 0.
+    pub declination_deg: Option<f64>,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
@@ -137,6 +153,110 @@ impl Default for RawRls {
             initial_covariance: s.initial_covariance,
             noise: s.noise,
             forgetting: s.forgetting,
+        }
+    }
+}
+
+/// `baud = 9600` or `baud = "auto"`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RawBaud {
+    Rate(u32),
+    Auto,
+}
+
+impl<'de> Deserialize<'de> for RawBaud {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<RawBaud, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = RawBaud;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a line speed in bits/s or \"auto\"")
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<RawBaud, E> {
+                u32::try_from(v)
+                    .map(RawBaud::Rate)
+                    .map_err(|_| E::invalid_value(serde::de::Unexpected::Signed(v), &self))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<RawBaud, E> {
+                u32::try_from(v)
+                    .map(RawBaud::Rate)
+                    .map_err(|_| E::invalid_value(serde::de::Unexpected::Unsigned(v), &self))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<RawBaud, E> {
+                match v {
+                    "auto" => Ok(RawBaud::Auto),
+                    _ => Err(E::invalid_value(serde::de::Unexpected::Str(v), &self)),
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `mounting = "x-forward,z-up"` or `mounting = [[1,0,0],[0,1,0],[0,0,1]]`
+/// (rows; v_body = M · v_sensor).
+#[derive(Clone, Debug, PartialEq)]
+pub enum RawMounting {
+    Named(String),
+    Matrix(Vec<Vec<f64>>),
+}
+
+impl<'de> Deserialize<'de> for RawMounting {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<RawMounting, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = RawMounting;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("named axes such as \"x-forward,z-up\" or a 3x3 matrix")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<RawMounting, E> {
+                Ok(RawMounting::Named(v.to_string()))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<RawMounting, A::Error> {
+                let mut rows = Vec::new();
+                while let Some(r) = seq.next_element::<Vec<f64>>()? {
+                    rows.push(r);
+                }
+                Ok(RawMounting::Matrix(rows))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// Where the vehicle is, for true north from the World Magnetic Model.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawLocation {
+    /// Latitude, degrees, north positive.
+    pub lat: Option<f64>,
+    /// Longitude, degrees, east positive.
+    pub lon: Option<f64>,
+    /// Height above the WGS 84 ellipsoid, metres.
+    pub alt_m: f64,
+}
+
+/// Raw serial bytes recorded to rotating files, for `headingd replay`.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawCapture {
+    /// Directory for capture files; absent = no capture.
+    pub dir: Option<PathBuf>,
+    /// A file is closed and a new one started past this size, bytes.
+    pub max_file_bytes: u64,
+    /// Files kept; the oldest beyond this are deleted.
+    pub max_files: u32,
+}
+
+impl Default for RawCapture {
+    fn default() -> RawCapture {
+        RawCapture {
+            dir: None,
+            max_file_bytes: 16 << 20,
+            max_files: 8,
         }
     }
 }

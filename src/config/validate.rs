@@ -1,12 +1,13 @@
 //! Range checks. Every problem is collected, each naming its key, so a user
 //! fixes the file in one pass.
 
-use super::raw::{EstimatorName, ProtocolName, RawConfig};
+use super::raw::{EstimatorName, ProtocolName, RawBaud, RawConfig, RawMounting};
 use super::{Config, ConfigError};
 use crate::calib::rls::RlsSettings;
 use crate::calib::CalibratorConfig;
 use crate::pipeline::CoreConfig;
 use crate::protocol::witmotion::Scales;
+use crate::protocol::{Protocol, ProtocolSetting};
 use std::sync::Arc;
 
 struct Problems(Vec<String>);
@@ -32,12 +33,34 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         "a device path",
         "\"\"",
     );
+    let baud = match d.baud {
+        RawBaud::Rate(b) => b,
+        RawBaud::Auto => crate::baud::CANDIDATES[0],
+    };
     p.check(
-        (50..=4_000_000).contains(&d.baud),
+        (50..=4_000_000).contains(&baud),
         "device.baud",
-        "between 50 and 4000000",
-        d.baud,
+        "between 50 and 4000000, or \"auto\"",
+        baud,
     );
+    let mounting = match &d.mounting {
+        RawMounting::Named(n) => crate::mounting::Mounting::from_named(n),
+        RawMounting::Matrix(rows) if rows.len() == 3 && rows.iter().all(|r| r.len() == 3) => {
+            crate::mounting::Mounting::from_rows(
+                [0, 1, 2].map(|r| [rows[r][0], rows[r][1], rows[r][2]]),
+            )
+        }
+        RawMounting::Matrix(_) => Err("must be 3 rows of 3 numbers".to_string()),
+    };
+    if let Err(e) = &mounting {
+        p.0.push(format!("device.mounting: {e}"));
+    }
+    let protocol = match d.protocol {
+        ProtocolName::Witmotion => ProtocolSetting::Fixed(Protocol::Witmotion),
+        ProtocolName::Vectornav => ProtocolSetting::Fixed(Protocol::Vectornav),
+        ProtocolName::Hipnuc => ProtocolSetting::Fixed(Protocol::Hipnuc),
+        ProtocolName::Auto => ProtocolSetting::Auto,
+    };
     p.check(
         d.rate_hz.is_finite() && d.rate_hz > 0.0 && d.rate_hz <= 1000.0,
         "device.rate_hz",
@@ -65,13 +88,73 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         "between 0.1 and 3600",
         o.client_timeout_s,
     );
-    let h = &raw.heading;
+    let nmea_addr = o.nmea_tcp.as_deref().and_then(|a| match a.parse::<std::net::SocketAddr>() {
+        Ok(addr) => Some(addr),
+        Err(_) => {
+            p.0.push(format!(
+                "output.nmea_tcp: must be an address and port such as \"127.0.0.1:10110\" (got \"{a}\")"
+            ));
+            None
+        }
+    });
     p.check(
-        h.declination_deg.is_finite() && h.declination_deg.abs() <= 180.0,
-        "heading.declination_deg",
-        "within ±180",
-        h.declination_deg,
+        o.nmea_rate_hz.is_finite() && o.nmea_rate_hz > 0.0 && o.nmea_rate_hz <= 100.0,
+        "output.nmea_rate_hz",
+        "in (0, 100]",
+        o.nmea_rate_hz,
     );
+    let h = &raw.heading;
+    if let Some(dec) = h.declination_deg {
+        p.check(
+            dec.is_finite() && dec.abs() <= 180.0,
+            "heading.declination_deg",
+            "within ±180",
+            dec,
+        );
+    }
+    let l = &raw.location;
+    let location = match (l.lat, l.lon) {
+        (Some(lat), Some(lon)) => {
+            let loc = crate::geomag::Location {
+                lat_deg: lat,
+                lon_deg: lon,
+                alt_m: l.alt_m,
+            };
+            match crate::geomag::check_location(&loc) {
+                Ok(()) => Some(loc),
+                Err(e) => {
+                    p.0.push(format!("location.{e}"));
+                    None
+                }
+            }
+        }
+        (None, None) => None,
+        _ => {
+            p.0.push("location.lat, location.lon: must be given together".into());
+            None
+        }
+    };
+    let c = &raw.capture;
+    p.check(
+        c.max_file_bytes >= 4096,
+        "capture.max_file_bytes",
+        "at least 4096",
+        c.max_file_bytes,
+    );
+    p.check(
+        (1..=10_000).contains(&c.max_files),
+        "capture.max_files",
+        "between 1 and 10000",
+        c.max_files,
+    );
+    if let Some(dir) = &c.dir {
+        p.check(
+            !dir.as_os_str().is_empty(),
+            "capture.dir",
+            "a directory",
+            "\"\"",
+        );
+    }
     let m = &raw.magnetometer;
     p.positive("magnetometer.field_strength", m.field_strength);
     if let Some(s) = m.scale_counts {
@@ -100,11 +183,10 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
     if !p.0.is_empty() {
         return Err(ConfigError(p.0.join("\n")));
     }
-    let ProtocolName::Witmotion = d.protocol;
     let EstimatorName::Rls = m.estimator;
     Ok(Config {
         device_path: d.path.clone(),
-        baud: d.baud,
+        baud,
         rate_hz: d.rate_hz,
         socket: o.socket.clone(),
         client_queue: o.client_queue,
@@ -128,8 +210,23 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
                 max_change_deg: m.max_change_deg,
                 stability_window_s: m.stability_window_s,
             },
-            declination_deg: h.declination_deg,
+            declination_deg: h.declination_deg.unwrap_or(0.0),
+            protocol,
+            mounting: mounting.unwrap_or_default(),
+            location,
+            declination_set: h.declination_deg.is_some(),
         },
+        baud_auto: d.baud == RawBaud::Auto,
+        nmea: nmea_addr.map(|addr| crate::nmea::NmeaOutput {
+            addr,
+            rate_hz: o.nmea_rate_hz,
+            declination_known: location.is_some() || h.declination_deg.is_some(),
+        }),
+        capture: c.dir.as_ref().map(|dir| crate::capture::CaptureConfig {
+            dir: dir.clone(),
+            max_file_bytes: c.max_file_bytes,
+            max_files: c.max_files,
+        }),
     })
 }
 

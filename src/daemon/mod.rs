@@ -34,6 +34,8 @@ pub struct DaemonHandle {
     server: tokio::task::JoinHandle<()>,
     pub stats: Arc<Stats>,
     socket: std::path::PathBuf,
+    /// The NMEA 0183 TCP server, when configured.
+    pub nmea: Option<crate::nmea::server::NmeaServer>,
 }
 
 impl DaemonHandle {
@@ -52,6 +54,16 @@ impl DaemonHandle {
             stats.clone(),
             cfg.client_timeout,
         ));
+        let nmea = match &cfg.nmea {
+            Some(n) => Some(crate::nmea::server::start(
+                n,
+                tx.subscribe(),
+                stop_server.subscribe(),
+                cfg.client_queue,
+                cfg.client_timeout,
+            )?),
+            None => None,
+        };
         let stop_serial = Arc::new(AtomicBool::new(false));
         let serial = {
             let stop = stop_serial.clone();
@@ -70,6 +82,7 @@ impl DaemonHandle {
             server,
             stats,
             socket: cfg.socket,
+            nmea,
         })
     }
 
@@ -81,6 +94,9 @@ impl DaemonHandle {
         }
         let _ = self.stop_server.send(true);
         let _ = (&mut self.server).await;
+        if let Some(n) = self.nmea.take() {
+            n.join().await;
+        }
         let _ = std::fs::remove_file(&self.socket);
         tracing::info!("headingd stopped");
     }

@@ -44,13 +44,15 @@ pub fn run(
     stats: &Stats,
 ) {
     let mut last_complaint: Option<Instant> = None;
+    let mut capture = crate::capture::Recorder::start(cfg);
     while !stop.load(Ordering::Relaxed) {
-        match open(cfg) {
+        match crate::baud::open_probing(cfg, open) {
             Ok(port) => {
+                capture.opened(serialport::SerialPort::baud_rate(&port).ok());
                 Stats::add(&stats.opens, 1);
                 last_complaint = None;
                 tracing::info!(device = %cfg.device_path.display(), baud = cfg.baud, "device open");
-                match read_until_error(port, &mut pipeline, tx, stop, stats) {
+                match read_until_error(port, &mut pipeline, tx, stop, stats, &capture) {
                     Ok(()) => break,
                     Err(e) => {
                         tracing::warn!(device = %cfg.device_path.display(), error = %e, "device lost; reopening")
@@ -79,6 +81,7 @@ fn read_until_error(
     tx: &broadcast::Sender<Line>,
     stop: &AtomicBool,
     stats: &Stats,
+    capture: &crate::capture::Recorder,
 ) -> io::Result<()> {
     let mut buf = [0u8; 4096];
     let mut records = Vec::new();
@@ -100,6 +103,7 @@ fn read_until_error(
             Err(e) => return Err(e),
         };
         let now = Timestamp::now();
+        capture.record(&buf[..n]);
         Stats::add(&stats.bytes_read, n as u64);
         pipeline.push(&buf[..n], now, &mut records);
         for r in records.drain(..) {

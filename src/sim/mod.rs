@@ -3,9 +3,11 @@
 //! Pure parts ([`scenario`], [`motion`], [`generate`], [`stream`]) make the
 //! bytes; [`link`] is the only I/O: a pseudo-terminal pair and a paced writer.
 
+pub mod emit;
 pub mod generate;
 pub mod link;
 pub mod motion;
+pub mod mounted;
 pub mod rng;
 pub mod scenario;
 pub mod stream;

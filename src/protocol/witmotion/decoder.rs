@@ -23,24 +23,7 @@ impl Frame {
     }
 }
 
-/// Why bytes were dropped, and how many frames came through.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
-pub struct DecodeCounters {
-    /// Frames that passed every check.
-    pub frames: u64,
-    /// Bytes dropped because they were not 0x55 where a frame had to start.
-    pub bad_header: u64,
-    /// Bytes dropped because a 0x55 was followed by an unknown type.
-    pub unknown_type: u64,
-    /// Bytes dropped because the sum of a candidate frame did not match.
-    pub bad_checksum: u64,
-}
-
-impl DecodeCounters {
-    pub fn dropped_bytes(&self) -> u64 {
-        self.bad_header + self.unknown_type + self.bad_checksum
-    }
-}
+pub use crate::protocol::DecodeCounters;
 
 #[derive(Debug, Default)]
 pub struct Decoder {

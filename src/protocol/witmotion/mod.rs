@@ -6,14 +6,16 @@
 //! ```
 //! Payload words are little-endian `i16`. [`decoder`] frames the byte stream,
 //! [`packet`] gives each frame its meaning, [`encoder`] writes frames (for the
-//! simulator and for tests).
+//! simulator and for tests), [`source`] turns frames into samples.
 
 pub mod decoder;
 pub mod encoder;
 pub mod packet;
+pub mod source;
 
 pub use decoder::{DecodeCounters, Decoder, Frame};
 pub use packet::{Packet, Scales};
+pub use source::Source;
 
 /// Every frame starts with this byte.
 pub const HEADER: u8 = 0x55;
