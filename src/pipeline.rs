@@ -161,6 +161,11 @@ impl Pipeline {
         }
     }
 
+    /// The module family in use; `None` while `auto` has not decided.
+    pub fn protocol(&self) -> Option<crate::protocol::Protocol> {
+        self.decoder.protocol()
+    }
+
     pub fn calibrator(&self) -> &Calibrator {
         &self.calibrator
     }

@@ -37,6 +37,13 @@ pub struct Args {
     /// default content register does not.
     #[arg(long)]
     pub no_time: bool,
+    /// The module's protocol.
+    #[arg(long, default_value = "witmotion", value_parser = ["witmotion", "vectornav", "hipnuc"])]
+    pub protocol: String,
+    /// Mount the simulated module like this (the daemon then needs the same
+    /// `device.mounting`), e.g. "y-forward,z-up".
+    #[arg(long, value_name = "AXES")]
+    pub mounting: Option<String>,
 }
 
 pub fn run(a: Args) -> Result<(), String> {
@@ -45,8 +52,22 @@ pub fn run(a: Args) -> Result<(), String> {
     }
     let mut sc = Scenario::by_name(&a.scenario).ok_or("unknown scenario")?;
     sc.send_time = !a.no_time;
-    let samples = generate(&sc, a.seed);
-    let cycles = encode_cycles(&sc, &samples, &Scales::default());
+    let mut samples = generate(&sc, a.seed);
+    if let Some(m) = &a.mounting {
+        let m =
+            headingd::mounting::Mounting::from_named(m).map_err(|e| format!("--mounting {e}"))?;
+        let sensor_from_body = m.matrix().transpose();
+        for s in samples.iter_mut() {
+            *s = headingd::sim::mounted::rotate(s, &sensor_from_body);
+        }
+    }
+    let protocol =
+        headingd::protocol::Protocol::from_name(&a.protocol).ok_or("unknown protocol")?;
+    let cycles = if protocol == headingd::protocol::Protocol::Witmotion {
+        encode_cycles(&sc, &samples, &Scales::default())
+    } else {
+        headingd::sim::emit::encode_cycles_as(protocol, &sc, &samples, &Scales::default())
+    };
     if let Some(path) = &a.truth {
         let text: String = samples.iter().map(stream::truth_line).collect();
         std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))?;
