@@ -1,9 +1,11 @@
 //! The capture writer: rotating files, written from their own thread.
 //!
 //! File names are `capture-<start>-<n>.hdc` (UTC start, a counter), so they
-//! sort in time order; past `max_files` the oldest are deleted. A file is
-//! rotated before it would pass `max_file_bytes`, and whenever the port is
-//! reopened (a new header: the baud may have changed). The serial thread
+//! sort in time order; past `max_files` the oldest are deleted. No file
+//! passes `max_file_bytes` (a read is split across files if it must be:
+//! replaying the files in order gives the bytes back exactly), and a new one
+//! is started whenever the port is reopened (a new header: the baud may have
+//! changed). The serial thread
 //! only hands over chunks through a bounded queue (`try_send`): when the
 //! disk falls behind, chunks are dropped and counted; a write error is
 //! logged once and capture stops, and reading the sensor never does.
@@ -115,6 +117,7 @@ impl Drop for Recorder {
 struct Current {
     file: io::BufWriter<File>,
     len: u64,
+    header_len: u64,
     header: Header,
 }
 
@@ -155,33 +158,41 @@ fn write_bytes(
     cur: &mut Option<Current>,
     header: &Header,
     seq: &mut u64,
-    b: &[u8],
+    mut b: &[u8],
     stats: &CaptureStats,
 ) -> io::Result<()> {
-    let full = cur
-        .as_ref()
-        .is_some_and(|c| c.len + b.len() as u64 > cfg.max_file_bytes);
-    if full {
-        if let Some(mut c) = cur.take() {
-            c.file.flush()?;
-            let mut h = c.header;
+    while !b.is_empty() {
+        let room = cur.as_ref().map_or(0, |c| {
+            let left = cfg.max_file_bytes.saturating_sub(c.len) as usize;
+            // a header longer than the limit still gets its data
+            if c.len == c.header_len {
+                left.max(1)
+            } else {
+                left
+            }
+        });
+        if room == 0 {
+            // full (or none yet): the next file, with the session's header
+            let mut h = match cur.take() {
+                Some(mut old) => {
+                    old.file.flush()?;
+                    old.header
+                }
+                None => header.clone(),
+            };
             h.start = Some(Timestamp::now());
             *cur = Some(new_file(cfg, h, seq, stats)?);
+            continue;
         }
-    }
-    if cur.is_none() {
-        let mut h = header.clone();
-        h.start.get_or_insert_with(Timestamp::now);
-        *cur = Some(new_file(cfg, h, seq, stats)?);
-    }
-    if let Some(c) = cur {
-        c.file.write_all(b)?;
-        // flushed per read: a capture must survive the daemon being killed
-        c.file.flush()?;
-        c.len += b.len() as u64;
-        stats
-            .bytes_written
-            .fetch_add(b.len() as u64, Ordering::Relaxed);
+        let n = room.min(b.len());
+        if let Some(c) = cur {
+            c.file.write_all(&b[..n])?;
+            // flushed per read: a capture must survive the daemon being killed
+            c.file.flush()?;
+            c.len += n as u64;
+            stats.bytes_written.fetch_add(n as u64, Ordering::Relaxed);
+        }
+        b = &b[n..];
     }
     Ok(())
 }
@@ -232,6 +243,7 @@ fn new_file(
     Ok(Current {
         file,
         len: h.len() as u64,
+        header_len: h.len() as u64,
         header,
     })
 }
