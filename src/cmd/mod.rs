@@ -4,6 +4,8 @@ mod demo;
 mod replay;
 mod run;
 mod sim;
+mod status;
+mod view;
 mod watch;
 
 use clap::{Parser, Subcommand};
@@ -33,6 +35,8 @@ pub enum Command {
     Watch(watch::Args),
     /// Run a recorded byte stream through the pipeline; NDJSON to stdout.
     Replay(replay::Args),
+    /// Ask the running daemon how it is: device, calibration, counters.
+    Status(status::Args),
 }
 
 impl Cli {
@@ -52,6 +56,7 @@ pub fn dispatch(cli: Cli) -> Result<(), String> {
         Command::Demo(a) => demo::run(a),
         Command::Watch(a) => watch::run(a),
         Command::Replay(a) => replay::run(a),
+        Command::Status(a) => status::run(a),
     }
 }
 
