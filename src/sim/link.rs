@@ -59,6 +59,13 @@ impl PtyLink {
     pub fn master(&mut self) -> &mut TTYPort {
         &mut self.master
     }
+
+    /// Another handle on the slave end. A pty keeps the line speed its
+    /// reader sets (it does not use it), so a simulated module can read it
+    /// through this handle and behave like a UART at the wrong rate.
+    pub fn slave_handle(&self) -> io::Result<TTYPort> {
+        self._slave.try_clone_native().map_err(io::Error::other)
+    }
 }
 
 impl Drop for PtyLink {
