@@ -68,6 +68,7 @@ pub struct Pipeline {
     samples: Vec<Sample>,
     declination: crate::geomag::Declination,
     last_cal: Option<(Timestamp, MagStatus)>,
+    last_time: Option<Timestamp>,
     n_samples: u64,
 }
 
@@ -86,6 +87,7 @@ impl Pipeline {
             cfg,
             samples: Vec::new(),
             last_cal: None,
+            last_time: None,
             n_samples: 0,
         }
     }
@@ -123,9 +125,10 @@ impl Pipeline {
         let mounted = self.cfg.mounting.apply(s);
         let s = &mounted;
         let declination = self.declination.at(s.time);
+        self.last_time = Some(s.time);
         let mag = s
             .mag_raw
-            .and_then(|raw| self.calibrator.update(&raw, s.time));
+            .and_then(|raw| self.calibrator.update(&raw, s.accel_g.as_ref(), s.time));
         let status = self.calibrator.status();
         let mut att = Att::new(self.cfg.device.clone(), s.time, status.letter());
         if let Some(a) = &s.accel_g {
@@ -156,7 +159,6 @@ impl Pipeline {
                 self.cfg.device.clone(),
                 s.time,
                 &self.calibrator,
-                self.cfg.calibrator.field_strength,
             ))));
         }
     }
@@ -164,6 +166,19 @@ impl Pipeline {
     /// The module family in use; `None` while `auto` has not decided.
     pub fn protocol(&self) -> Option<crate::protocol::Protocol> {
         self.decoder.protocol()
+    }
+
+    /// The calibration state to save, stamped with the last sample's time.
+    pub fn calibration_state(&self) -> Option<crate::calib::state::CalState> {
+        self.calibrator.snapshot(&self.cfg.device, self.last_time?)
+    }
+
+    /// Continues from a saved calibration state.
+    pub fn restore_calibration(
+        &mut self,
+        st: &crate::calib::state::CalState,
+    ) -> Result<(), String> {
+        self.calibrator.restore(st)
     }
 
     pub fn calibrator(&self) -> &Calibrator {

@@ -113,9 +113,10 @@ fn a_live_capture_replays_to_the_same_records() {
 #[test]
 fn a_capture_without_module_time_replays_with_the_same_values() {
     // VectorNav sends no date: live records carry host time, the replay the
-    // header's start plus n / rate. The state (mag_st) follows the clock (its
-    // stability window is seconds of sample time, and the live feed ran
-    // faster than real time); every measured value is the same.
+    // header's start plus n / rate. The calibration follows the clock (its
+    // windows are seconds of sample time, and the live feed ran faster than
+    // real time), so only what comes from the bytes alone is compared: the
+    // measurements, and the attitude from the accelerometer.
     let sc = Scenario::tumble();
     let dir = headingd::scenario_run::TempDir::new("cap-vn").unwrap();
     let (att, _) = live_capture(&sc, Protocol::Vectornav, &dir.0, 1 << 20, 8);
@@ -124,8 +125,12 @@ fn a_capture_without_module_time_replays_with_the_same_values() {
     let r_att: Vec<_> = replayed.iter().filter(|v| v["class"] == "ATT").collect();
     assert_eq!(r_att.len(), att.len());
     for (a, b) in att.iter().zip(&r_att) {
-        let volatile = ["device", "time", "mag_st"];
-        assert_eq!(without(a, &volatile), without(b, &volatile));
+        for k in [
+            "acc_x", "acc_y", "acc_z", "acc_len", "gyro_x", "gyro_y", "gyro_z", "pitch", "roll",
+        ] {
+            assert_eq!(a[k], b[k], "{k}");
+            assert!(a[k].is_number(), "{k} missing");
+        }
     }
     let (h, _) = Header::split(&std::fs::read(&files[0]).unwrap());
     let start = h.unwrap().start.unwrap();

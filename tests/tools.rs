@@ -45,7 +45,8 @@ fn status_and_watch_describe_a_live_daemon() {
             &format!("device       {device}: "),
             "samples      ",
             "heading      ",
-            "calibration  calibrating (rls): coverage ",
+            "calibration  calibrat",
+            "): coverage ",
             "calib counts learned ",
         ] {
             assert!(text.contains(want), "status lacks {want:?}:\n{text}");

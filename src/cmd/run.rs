@@ -26,6 +26,9 @@ pub struct Args {
     /// Longitude, degrees east, for true heading (overrides location.lon).
     #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
     pub lon: Option<f64>,
+    /// Calibration state file (overrides calibration.state_file).
+    #[arg(long, value_name = "PATH")]
+    pub state_file: Option<PathBuf>,
 }
 
 pub fn run(a: Args) -> Result<(), String> {
@@ -38,6 +41,7 @@ pub fn run(a: Args) -> Result<(), String> {
             nmea_tcp: a.nmea_tcp,
             lat: a.lat,
             lon: a.lon,
+            state_file: a.state_file,
         },
     )
     .map_err(|e| e.to_string())?;

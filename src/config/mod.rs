@@ -23,6 +23,10 @@ pub struct Config {
     pub socket: PathBuf,
     pub client_queue: usize,
     pub client_timeout: std::time::Duration,
+    /// Calibration kept across restarts here, if set.
+    pub state_file: Option<PathBuf>,
+    /// Least time between periodic saves of the calibration.
+    pub save_interval: std::time::Duration,
     pub core: CoreConfig,
     /// `device.baud = "auto"`: probe the usual rates (`baud` is then the first).
     pub baud_auto: bool,
@@ -55,6 +59,7 @@ pub struct Overrides {
     /// `--lat`, `--lon` (override location.lat, location.lon).
     pub lat: Option<f64>,
     pub lon: Option<f64>,
+    pub state_file: Option<PathBuf>,
 }
 
 /// Parses TOML text; `origin` names the file in messages.
@@ -94,6 +99,9 @@ pub fn load(path: Option<&Path>, overrides: &Overrides) -> Result<Config, Config
     }
     if let Some(v) = overrides.lon {
         raw.location.lon = Some(v);
+    }
+    if let Some(s) = &overrides.state_file {
+        raw.calibration.state_file = Some(s.clone());
     }
     validate::validate(&raw)
 }

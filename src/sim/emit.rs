@@ -2,8 +2,8 @@
 //! decoder can be driven end to end exactly like the WitMotion one.
 //!
 //! Units as each module sends them: WitMotion counts (via [`super::stream`]);
-//! VectorNav Gauss (1 count = 10⁻⁴ G, exact in its four decimals), m/s² and
-//! rad/s in NED axes; HiPNUC µT (1 count = 0.01 µT), g and °/s. The
+//! VectorNav Gauss (1 count = 10⁻⁴ G, exact in its four decimals, which the
+//! decoder turns back into the same counts), m/s² and rad/s in NED axes; HiPNUC µT (1 count = 0.01 µT), g and °/s. The
 //! calibrator divides out the scale, so headings do not depend on the unit.
 
 use super::generate::SimSample;

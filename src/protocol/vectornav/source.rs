@@ -1,5 +1,9 @@
 //! `$VNYMR` lines → samples. One line is one sample; the line carries no
 //! time, so samples take the host time of the read that completed the line.
+//! The field goes to `mag_raw` in counts of the line's last printed digit
+//! (10⁻⁴ G = 0.1 mG), so that, as for the binary modules, one raw unit is
+//! the resolution: the calibrator's noise model counts quantisation in raw
+//! units.
 //! Checked lines of other kinds count as `unknown_type`, `$VNYMR` lines with
 //! bad fields as `malformed` (whole lines, in bytes).
 
@@ -8,6 +12,9 @@ use crate::protocol::{DecodeCounters, SampleSource};
 use crate::sample::Sample;
 use crate::time::Timestamp;
 use nalgebra::Vector3;
+
+/// Raw units per Gauss: the resolution of `$VNYMR`'s four decimals.
+pub const COUNTS_PER_GAUSS: f64 = 1e4;
 
 #[derive(Debug, Default)]
 pub struct Source {
@@ -38,7 +45,7 @@ impl SampleSource for Source {
             self.seq += 1;
             s.accel_g = Some(Vector3::from(b.accel_g));
             s.gyro_dps = Some(Vector3::from(b.gyro_dps));
-            s.mag_raw = Some(Vector3::from(b.mag_gauss));
+            s.mag_raw = Some(Vector3::from(b.mag_gauss) * COUNTS_PER_GAUSS);
             s.module_euler_deg = Some([y.roll_deg, y.pitch_deg, y.yaw_deg]);
             out.push(s);
         }
@@ -74,7 +81,11 @@ mod tests {
         assert_eq!(s.time, Timestamp(42));
         assert!(!s.module_time);
         assert!(s.accel_g.unwrap().z > 0.99);
-        assert_eq!(s.mag_raw.unwrap(), Vector3::new(1.064, 0.2531, -3.0614));
+        let m = s.mag_raw.unwrap();
+        assert!(
+            (m - Vector3::new(10_640.0, 2_531.0, -30_614.0)).norm() < 1e-9,
+            "{m}"
+        );
         let c = src.counters();
         assert_eq!(c.frames, 4);
         assert_eq!(c.unknown_type, other.len() as u64);
