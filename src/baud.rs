@@ -5,7 +5,8 @@
 //! in turn: open, read for up to [`LISTEN`], feed a fresh decoder, and keep
 //! the first rate at which it proves itself ([`CONFIRM_FRAMES`] checked
 //! frames; with `protocol = "auto"`, a detected family). Nothing is written
-//! to the module. This is I/O (it reads the port and a monotonic clock);
+//! to the module while probing; afterwards the `[witmotion]` setup, if one is
+//! configured, is sent as exact bytes. This is I/O (it reads the port and a monotonic clock);
 //! the decision is the pure decoder's.
 
 use crate::config::Config;
@@ -32,7 +33,46 @@ pub fn proven(d: &ModuleDecoder) -> bool {
 
 /// Opens the device: at the configured rate, or with `baud = "auto"` at the
 /// first rate the bytes prove. `open` is the daemon's port opener.
-pub fn open_probing<P: Read>(
+/// Then sends the configured WitMotion setup, if any.
+pub fn open_probing<P: serialport::SerialPort>(
+    cfg: &Config,
+    open: impl Fn(&Config) -> serialport::Result<P>,
+) -> serialport::Result<P> {
+    let mut port = find_rate(cfg, open)?;
+    configure(&mut port, cfg);
+    Ok(port)
+}
+
+/// Pause between configuration commands (the module has no flow control
+/// and acknowledges nothing).
+const COMMAND_GAP: Duration = Duration::from_millis(50);
+
+/// Writes `[witmotion]`'s commands, then follows a baud change. A failure is
+/// logged and the port kept: the data still flow at the old settings.
+fn configure<P: serialport::SerialPort>(port: &mut P, cfg: &Config) {
+    let cmds = cfg.witmotion_setup.commands();
+    if cmds.is_empty() {
+        return;
+    }
+    for (i, c) in cmds.iter().enumerate() {
+        if i > 0 {
+            std::thread::sleep(COMMAND_GAP);
+        }
+        if let Err(e) = port.write_all(c) {
+            tracing::warn!(error = %e, "module configuration not sent");
+            return;
+        }
+    }
+    let _ = port.flush();
+    if let Some(b) = cfg.witmotion_setup.baud {
+        if let Err(e) = port.set_baud_rate(b) {
+            tracing::warn!(error = %e, baud = b, "cannot follow the module to its new rate");
+        }
+    }
+    tracing::info!(commands = cmds.len(), "module configuration sent");
+}
+
+fn find_rate<P: serialport::SerialPort>(
     cfg: &Config,
     open: impl Fn(&Config) -> serialport::Result<P>,
 ) -> serialport::Result<P> {

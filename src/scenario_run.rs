@@ -100,6 +100,7 @@ pub fn scenario_config(sc: &Scenario, device: &Path, dir: &Path) -> Config {
         baud_auto: false,
         nmea: None,
         capture: None,
+        witmotion_setup: Default::default(),
     }
 }
 

@@ -28,6 +28,13 @@ fn every_documented_form_is_accepted() {
     assert_eq!(c.core.location.unwrap().lat_deg, 45.75);
     assert!(!c.core.declination_set);
     assert_eq!(c.capture.unwrap().max_files, 2);
+    assert!(
+        c.witmotion_setup.commands().is_empty(),
+        "nothing to send unless set"
+    );
+    let c = load("[device]\nbaud = \"auto\"\n[witmotion]\nset_baud = 115200\nset_rate_hz = 50\n")
+        .unwrap();
+    assert_eq!(c.witmotion_setup.commands().len(), 4);
     for p in Protocol::ALL {
         let c = load(&format!("[device]\nprotocol = \"{}\"\n", p.name())).unwrap();
         assert_eq!(c.core.protocol, ProtocolSetting::Fixed(p));
@@ -71,6 +78,20 @@ fn bad_values_are_refused_naming_the_key() {
         ("[location]\nlattitude = 1\n", "lattitude"),
         ("[capture]\nmax_file_bytes = 10\n", "capture.max_file_bytes"),
         ("[capture]\nmax_files = 0\n", "capture.max_files"),
+        ("[witmotion]\nset_rate_hz = 7\n", "witmotion.set_rate_hz"),
+        (
+            "[witmotion]\nset_content = [\"magnet\"]\n",
+            "witmotion.set_content",
+        ),
+        (
+            "[device]\nbaud = \"auto\"\n[witmotion]\nset_baud = 1234\n",
+            "witmotion.set_baud",
+        ),
+        ("[witmotion]\nset_baud = 115200\n", "witmotion.set_baud"),
+        (
+            "[device]\nprotocol = \"vectornav\"\n[witmotion]\nset_rate_hz = 10\n",
+            "device.protocol",
+        ),
     ] {
         let e = load(text)
             .err()

@@ -34,6 +34,8 @@ pub struct Config {
     pub nmea: Option<crate::nmea::NmeaOutput>,
     /// Raw byte capture, when configured.
     pub capture: Option<crate::capture::CaptureConfig>,
+    /// WitMotion registers to write after each open (empty = write nothing).
+    pub witmotion_setup: crate::protocol::witmotion::command::Setup,
 }
 
 /// Why a configuration was refused; the text names the file and key.

@@ -15,6 +15,7 @@ pub struct RawConfig {
     pub magnetometer: RawMagnetometer,
     pub location: RawLocation,
     pub capture: RawCapture,
+    pub witmotion: RawWitmotion,
     pub calibration: RawCalibration,
 }
 
@@ -328,4 +329,17 @@ impl Default for RawCapture {
             max_files: 8,
         }
     }
+}
+
+/// WitMotion module configuration, written to the module after each open,
+/// only for the keys that are set (unlock, writes, save).
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawWitmotion {
+    /// Output rate, Hz (register 0x03).
+    pub set_rate_hz: Option<f64>,
+    /// Line speed, bits/s (register 0x04); needs `device.baud = "auto"`.
+    pub set_baud: Option<u32>,
+    /// Packets sent each cycle, by name (register 0x02).
+    pub set_content: Option<Vec<String>>,
 }

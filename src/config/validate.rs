@@ -136,6 +136,26 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             None
         }
     };
+    let wm = &raw.witmotion;
+    let setup = crate::protocol::witmotion::command::Setup {
+        rate_hz: wm.set_rate_hz,
+        baud: wm.set_baud,
+        content: wm.set_content.clone(),
+    };
+    if let Err(e) = setup.check() {
+        p.0.push(e);
+    }
+    if !setup.is_empty() && protocol != ProtocolSetting::Fixed(Protocol::Witmotion) {
+        p.0.push("witmotion.set_*: needs device.protocol = \"witmotion\" (commands are sent only to a known WitMotion module)".into());
+    }
+    if let Some(b) = setup.baud {
+        p.check(
+            d.baud == RawBaud::Auto || d.baud == RawBaud::Rate(b),
+            "witmotion.set_baud",
+            "used with device.baud = \"auto\" (so the module is found again at its new rate)",
+            b,
+        );
+    }
     let c = &raw.capture;
     p.check(
         c.max_file_bytes >= 4096,
@@ -239,6 +259,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             rate_hz: o.nmea_rate_hz,
             declination_known: location.is_some() || h.declination_deg.is_some(),
         }),
+        witmotion_setup: setup,
         capture: c.dir.as_ref().map(|dir| crate::capture::CaptureConfig {
             dir: dir.clone(),
             max_file_bytes: c.max_file_bytes,

@@ -6,8 +6,10 @@
 //! ```
 //! Payload words are little-endian `i16`. [`decoder`] frames the byte stream,
 //! [`packet`] gives each frame its meaning, [`encoder`] writes frames (for the
-//! simulator and for tests), [`source`] turns frames into samples.
+//! simulator and for tests), [`source`] turns frames into samples,
+//! [`command`] writes the module's configuration (only when configured).
 
+pub mod command;
 pub mod decoder;
 pub mod encoder;
 pub mod packet;
