@@ -160,6 +160,19 @@ mod tests {
     }
 
     #[test]
+    fn matches_noaas_calculator_on_a_date() {
+        // NOAA's online calculator (WMM), 2026-07-04, sea level.
+        let t = Timestamp::from_civil(2026, 7, 4, 0, 0, 0, 0).unwrap();
+        for (lat, lon, want) in [
+            (51.5074, -0.1278, 1.16280),    // London
+            (-33.8688, 151.2093, 12.82083), // Sydney
+        ] {
+            let got = decl(lat, lon, 0.0, t);
+            assert!((got - want).abs() < 0.01, "{lat} {lon}: {got:.4} vs {want}");
+        }
+    }
+
+    #[test]
     fn harbin_in_2026_and_the_field_there() {
         // The paper's site: about 11.4° west in 2026 (NOAA's calculator).
         let t = Timestamp::from_civil(2026, 7, 1, 0, 0, 0, 0).unwrap();
