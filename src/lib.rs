@@ -20,6 +20,7 @@
 // `!(x > 0.0)` is how this crate refuses NaN along with non-positive values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod accuracy;
 pub mod assembler;
 pub mod attitude;
 pub mod baud;
@@ -38,4 +39,5 @@ pub mod report;
 pub mod sample;
 pub mod scenario_run;
 pub mod sim;
+pub mod statefile;
 pub mod time;

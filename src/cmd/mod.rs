@@ -1,5 +1,7 @@
 //! Subcommands and their flags (the public command-line interface).
 
+mod bench;
+mod calibration;
 mod demo;
 mod replay;
 mod run;
@@ -37,6 +39,10 @@ pub enum Command {
     Replay(replay::Args),
     /// Ask the running daemon how it is: device, calibration, counters.
     Status(status::Args),
+    /// Benchmarks (accuracy against the simulator's truth).
+    Bench(bench::Args),
+    /// The saved calibration: show it, or reset it.
+    Calibration(calibration::Args),
 }
 
 impl Cli {
@@ -57,6 +63,8 @@ pub fn dispatch(cli: Cli) -> Result<(), String> {
         Command::Watch(a) => watch::run(a),
         Command::Replay(a) => replay::run(a),
         Command::Status(a) => status::run(a),
+        Command::Bench(a) => bench::run(a),
+        Command::Calibration(a) => calibration::run(a),
     }
 }
 
