@@ -6,7 +6,8 @@
 //! the first rate at which it proves itself ([`CONFIRM_FRAMES`] checked
 //! frames; with `protocol = "auto"`, a detected family). Nothing is written
 //! to the module while probing; afterwards the `[witmotion]` setup, if one is
-//! configured, is sent as exact bytes. This is I/O (it reads the port and a monotonic clock);
+//! configured, is sent as exact bytes. The bytes read while listening are
+//! not passed on (a fraction of a second at start). This is I/O (it reads the port and a monotonic clock);
 //! the decision is the pure decoder's.
 
 use crate::config::Config;

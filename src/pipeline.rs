@@ -1,7 +1,7 @@
 //! The pure core: serial bytes in, records out.
 //!
 //! ```text
-//! bytes ─► Decoder ─► Packet ─► Assembler ─► Sample ─► Calibrator ─► tilt/heading ─► Record
+//! bytes ─► ModuleDecoder (any protocol) ─► Sample ─► mounting ─► Calibrator ─► tilt/heading ─► Record
 //! ```
 //!
 //! No I/O and no clock: the caller passes the host time at which the bytes

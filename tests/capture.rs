@@ -180,3 +180,58 @@ fn rotation_keeps_every_file_under_its_limit_and_the_newest_files() {
     );
     assert_eq!(r.last().unwrap()["time"], att.last().unwrap()["time"]);
 }
+
+#[test]
+fn sim_writes_each_protocol_and_replay_reads_it() {
+    let d = headingd::scenario_run::TempDir::new("cap-sim").unwrap();
+    for p in Protocol::ALL {
+        let f = d.0.join(format!("{}.bin", p.name()));
+        let st = Command::new(env!("CARGO_BIN_EXE_headingd"))
+            .args([
+                "sim",
+                "--scenario",
+                "tumble",
+                "--speed",
+                "0",
+                "--mounting",
+                "y-forward,z-up",
+            ])
+            .args(["--protocol", p.name(), "--output"])
+            .arg(&f)
+            .status()
+            .unwrap();
+        assert!(st.success());
+        let cfg = d.0.join("m.toml");
+        std::fs::write(
+            &cfg,
+            "[device]\nprotocol = \"auto\"\nmounting = \"y-forward,z-up\"\n",
+        )
+        .unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_headingd"))
+            .args(["replay", "--config"])
+            .arg(&cfg)
+            .arg(&f)
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(&format!("protocol {}", p.name())), "{err}");
+        let text = String::from_utf8(out.stdout).unwrap();
+        let att: Vec<Value> = text
+            .lines()
+            .map(|l| serde_json::from_str::<Value>(l).unwrap())
+            .filter(|v| v["class"] == "ATT")
+            .collect();
+        assert_eq!(att.len(), 2000, "{p:?}");
+        // mounted module, mounting configured: the body's attitude
+        let truth = generate(&Scenario::tumble(), 1);
+        for (a, s) in att.iter().zip(&truth).step_by(97) {
+            let pitch = a["pitch"].as_f64().unwrap();
+            assert!(
+                (pitch - s.pitch_deg).abs() < 0.1,
+                "{p:?} pitch {pitch} vs {}",
+                s.pitch_deg
+            );
+        }
+    }
+}
