@@ -52,14 +52,22 @@ impl View {
         let pct = |k: &str, scale: f64, dec: usize| {
             f(c, k).map_or("-".to_string(), |x| format!("{:.dec$}", x * scale))
         };
-        format!(
+        let mut t = format!(
             "{} ({}): coverage {}%, residual {}%, change {}°",
             s(c, "state").unwrap_or("?"),
             s(c, "estimator").unwrap_or("?"),
             pct("coverage", 100.0, 0),
             pct("residual_pct", 1.0, 2),
             pct("change_deg", 1.0, 2),
-        )
+        );
+        // the estimator's own error bound and a disturbance, when it says so
+        if let Some(sig) = f(c, "heading_sigma_deg") {
+            t.push_str(&format!(", heading σ {sig:.2}°"));
+        }
+        if let Some(d) = s(c, "disturbance").filter(|d| *d != "none") {
+            t.push_str(&format!(", disturbance {d}"));
+        }
+        t
     }
 
     /// The compact live line of `watch`.
@@ -171,7 +179,7 @@ mod tests {
         for r in [
             json!({"class":"VERSION","release":"0.1.0","daemon":"headingd"}),
             json!({"class":"STATUS","device":"/dev/imu0","state":"streaming","opens":2,"clients":3}),
-            json!({"class":"CAL","device":"/dev/imu0","estimator":"rls","state":"calibrated","coverage":0.542,"residual_pct":0.1865,"change_deg":0.0939,"learned":399,"rejected_invalid":1,"unusable_fits":0}),
+            json!({"class":"CAL","device":"/dev/imu0","estimator":"als","state":"calibrated","coverage":0.542,"residual_pct":0.1865,"change_deg":0.0939,"heading_sigma_deg":0.314,"disturbance":"none","learned":399,"rejected_invalid":1,"unusable_fits":0}),
             json!({"class":"ATT","device":"/dev/imu0","time":"2026-01-01T00:00:39.900Z","heading":253.007,"mheading":264.346,"mag_st":"N","pitch":-9.215,"roll":44.218}),
         ] {
             v.update(&r);
@@ -183,7 +191,7 @@ mod tests {
     fn live_line_is_compact_and_complete() {
         assert_eq!(
             view().live_line().unwrap(),
-            "00:00:39.900  heading 253.0°T 264.3°M  pitch  -9.2  roll   44.2  [N]  calibrated (rls): coverage 54%, residual 0.19%, change 0.09°"
+            "00:00:39.900  heading 253.0°T 264.3°M  pitch  -9.2  roll   44.2  [N]  calibrated (als): coverage 54%, residual 0.19%, change 0.09°, heading σ 0.31°"
         );
         assert_eq!(View::default().live_line(), None);
     }
@@ -195,12 +203,19 @@ mod tests {
             "daemon       headingd 0.1.0 at /run/headingd/headingd.sock",
             "device       /dev/imu0: streaming",
             "heading      253.0° true, 264.3° magnetic, mag_st N; pitch -9.2°, roll 44.2°",
-            "calibration  calibrated (rls): coverage 54%, residual 0.19%, change 0.09°",
+            "calibration  calibrated (als): coverage 54%, residual 0.19%, change 0.09°, heading σ 0.31°",
             "calib counts learned 399, rejected 1, unusable fits 0",
             "counters     clients 3, opens 2",
         ] {
             assert!(r.contains(want), "missing {want:?} in\n{r}");
         }
+        let mut d = View::default();
+        d.update(&json!({"class":"CAL","estimator":"als","state":"calibrated","coverage":0.5,"disturbance":"high"}));
+        assert!(
+            d.calibration().ends_with(", disturbance high"),
+            "{}",
+            d.calibration()
+        );
         // an absent heading is a dash, never a made-up number
         let mut v = View::default();
         v.update(
