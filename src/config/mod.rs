@@ -4,6 +4,7 @@
 //! Without `--config` the daemon reads `/etc/headingd/headingd.toml` if it
 //! exists, else the built-in defaults. Command-line flags override the file.
 
+pub mod forms;
 pub mod raw;
 pub mod validate;
 
