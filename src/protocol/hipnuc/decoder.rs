@@ -195,6 +195,42 @@ mod tests {
     }
 
     #[test]
+    fn garbage_between_frames_in_random_chunks_loses_no_frame() {
+        let mut rng = crate::sim::rng::Rng::new(12);
+        let f = frame(&hi91::VECTOR_PAYLOAD);
+        let mut s = Vec::new();
+        let mut garbage = 0u64;
+        for _ in 0..2000 {
+            let n = (rng.uniform() * 120.0) as usize;
+            for _ in 0..n {
+                // sync bytes are common in this garbage, to make it hard
+                let b = match rng.next_u64() % 8 {
+                    0 => 0x5A,
+                    1 => 0xA5,
+                    _ => (rng.next_u64() >> 56) as u8,
+                };
+                s.push(b);
+            }
+            garbage += n as u64;
+            s.extend_from_slice(&f);
+        }
+        let mut d = Decoder::new();
+        let (mut got, mut at) = (0, 0);
+        while at < s.len() {
+            let end = (at + 1 + (rng.uniform() * 98.0) as usize).min(s.len());
+            d.push(&s[at..end]);
+            at = end;
+            while let Some(fr) = d.next_frame() {
+                assert_eq!(fr.payload, hi91::VECTOR_PAYLOAD);
+                got += 1;
+            }
+            assert!(d.buffered() < HEADER_LEN + MAX_PAYLOAD);
+        }
+        assert_eq!(got, 2000);
+        assert_eq!(d.counters().dropped_bytes(), garbage);
+    }
+
+    #[test]
     fn impossible_length_drops_one_byte() {
         let mut s = vec![0x5A, 0xA5, 0xFB, 0x01]; // 507
         s.extend_from_slice(&frame(&hi91::VECTOR_PAYLOAD));

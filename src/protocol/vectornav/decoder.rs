@@ -256,6 +256,39 @@ mod tests {
     }
 
     #[test]
+    fn garbage_between_lines_in_random_chunks_loses_no_line() {
+        let mut rng = crate::sim::rng::Rng::new(11);
+        let mut s = Vec::new();
+        let (mut garbage, mut lines) = (0u64, 0usize);
+        for i in 0..2000 {
+            let n = (rng.uniform() * 120.0) as usize;
+            for _ in 0..n {
+                s.push((rng.next_u64() >> 56) as u8);
+            }
+            garbage += n as u64;
+            let l = if i % 2 == 0 { xor_line() } else { crc_line() };
+            s.extend_from_slice(l.as_bytes());
+            lines += 1;
+        }
+        let mut d = Decoder::new();
+        let mut got = 0;
+        let mut at = 0;
+        while at < s.len() {
+            let n = 1 + (rng.uniform() * 98.0) as usize;
+            let end = (at + n).min(s.len());
+            d.push(&s[at..end]);
+            at = end;
+            while let Some(l) = d.next_line() {
+                assert_eq!(l.body, BODY.as_bytes());
+                got += 1;
+            }
+            assert!(d.buffered() < MAX_LINE);
+        }
+        assert_eq!(got, lines);
+        assert_eq!(d.counters().dropped_bytes(), garbage);
+    }
+
+    #[test]
     fn an_endless_line_is_bounded() {
         let mut s = vec![b'$'];
         s.extend(std::iter::repeat_n(b'1', 1000));
