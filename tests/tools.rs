@@ -120,3 +120,27 @@ fn status_says_plainly_when_no_daemon_runs() {
         "{err}"
     );
 }
+
+#[test]
+fn run_flags_for_location_and_nmea_are_checked_by_name() {
+    for (args, key) in [
+        (&["--lat", "-95", "--lon", "151.2"][..], "location.lat"),
+        (&["--lat", "-33.87"][..], "location.lat, location.lon"),
+        (&["--nmea-tcp", "localhost"][..], "output.nmea_tcp"),
+    ] {
+        let out = headingd()
+            .args([
+                "run",
+                "--device",
+                "/nonexistent/imu0",
+                "--socket",
+                "/nonexistent/s.sock",
+            ])
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(!out.status.success(), "accepted {args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(key), "{args:?}: {err}");
+    }
+}
