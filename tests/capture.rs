@@ -235,3 +235,16 @@ fn sim_writes_each_protocol_and_replay_reads_it() {
         }
     }
 }
+
+#[test]
+fn a_capture_that_cannot_be_written_costs_the_clients_nothing() {
+    // the directory would have to be made under a regular file: ENOTDIR,
+    // even for root
+    let d = headingd::scenario_run::TempDir::new("cap-bad").unwrap();
+    let file = d.0.join("not-a-dir");
+    std::fs::write(&file, b"x").unwrap();
+    let sc = Scenario::tumble();
+    let (att, _) = live_capture(&sc, Protocol::Witmotion, &file.join("capture"), 1 << 20, 8);
+    assert_eq!(att.len(), generate(&sc, 1).len());
+    assert!(!file.join("capture").exists());
+}
