@@ -1,7 +1,7 @@
 //! The pure core: serial bytes in, records out.
 //!
 //! ```text
-//! bytes ─► Decoder ─► Packet ─► Assembler ─► Sample ─► Calibrator ─► tilt/heading ─► Record
+//! bytes ─► ModuleDecoder (any protocol) ─► Sample ─► mounting ─► Calibrator ─► tilt/heading ─► Record
 //! ```
 //!
 //! No I/O and no clock: the caller passes the host time at which the bytes
@@ -11,7 +11,8 @@
 
 use crate::attitude::{AttitudeConfig, AttitudeEngine};
 use crate::calib::{Calibrator, CalibratorConfig, MagStatus};
-use crate::protocol::witmotion::{DecodeCounters, Decoder, Packet, Scales};
+use crate::protocol::witmotion::Scales;
+use crate::protocol::{DecodeCounters, ModuleDecoder, ProtocolSetting};
 use crate::report::{Att, Cal, Record};
 use crate::sample::Sample;
 use crate::time::Timestamp;
@@ -23,12 +24,21 @@ pub struct CoreConfig {
     /// Reported as `device` in every record.
     pub device: Arc<str>,
     pub scales: Scales,
+    /// Which module family the bytes are, or `auto`.
+    pub protocol: ProtocolSetting,
     pub calibrator: CalibratorConfig,
     /// Added to the magnetic heading to give the true heading, degrees east.
     pub declination_deg: f64,
     /// The module's output rate: the time step when it sends no time.
     pub rate_hz: f64,
     pub attitude: AttitudeConfig,
+    /// Sensor-to-body rotation, applied before calibration and attitude.
+    pub mounting: crate::mounting::Mounting,
+    /// Where the vehicle is: declination from the World Magnetic Model for
+    /// the sample's date, unless `declination_set`.
+    pub location: Option<crate::geomag::Location>,
+    /// Whether `declination_deg` was configured (it overrides the model).
+    pub declination_set: bool,
 }
 
 impl Default for CoreConfig {
@@ -36,10 +46,14 @@ impl Default for CoreConfig {
         CoreConfig {
             device: Arc::from("sim"),
             scales: Scales::default(),
+            protocol: ProtocolSetting::default(),
             calibrator: CalibratorConfig::default(),
             declination_deg: 0.0,
             rate_hz: 10.0,
             attitude: AttitudeConfig::default(),
+            mounting: crate::mounting::Mounting::identity(),
+            location: None,
+            declination_set: false,
         }
     }
 }
@@ -54,11 +68,11 @@ pub struct CoreCounters {
 
 pub struct Pipeline {
     cfg: CoreConfig,
-    decoder: Decoder,
-    assembler: crate::assembler::Assembler,
+    decoder: ModuleDecoder,
     calibrator: Calibrator,
     attitude: AttitudeEngine,
     samples: Vec<Sample>,
+    declination: crate::geomag::Declination,
     last_cal: Option<(Timestamp, MagStatus)>,
     last_time: Option<Timestamp>,
     last_module_time: bool,
@@ -84,9 +98,12 @@ impl Pipeline {
         Pipeline {
             calibrator: Calibrator::new(cfg.calibrator.clone()),
             attitude: AttitudeEngine::new(&cfg.attitude),
+            decoder: ModuleDecoder::new(cfg.protocol, cfg.scales),
+            declination: match cfg.location {
+                Some(at) if !cfg.declination_set => crate::geomag::Declination::model(at),
+                _ => crate::geomag::Declination::Fixed(cfg.declination_deg),
+            },
             cfg,
-            decoder: Decoder::new(),
-            assembler: crate::assembler::Assembler::new(),
             samples: Vec::new(),
             last_cal: None,
             last_time: None,
@@ -98,23 +115,19 @@ impl Pipeline {
     /// For byte streams with no read times (files): samples without module
     /// time are stamped at `rate_hz` from `start`.
     pub fn with_synthetic_clock(mut self, start: Timestamp, rate_hz: f64) -> Pipeline {
-        self.assembler = std::mem::take(&mut self.assembler).with_synthetic_clock(start, rate_hz);
+        self.decoder = self.decoder.with_synthetic_clock(start, rate_hz);
         self
     }
 
     /// Feeds bytes read at `host_time`; records for completed samples go to `out`.
     pub fn push(&mut self, bytes: &[u8], host_time: Timestamp, out: &mut Vec<Record>) {
-        self.decoder.push(bytes);
-        while let Some(frame) = self.decoder.next_frame() {
-            let packet = Packet::parse(&frame, &self.cfg.scales);
-            self.assembler.push(&packet, host_time, &mut self.samples);
-        }
+        self.decoder.push(bytes, host_time, &mut self.samples);
         self.drain_samples(out);
     }
 
     /// Ends the stream: a cycle still waiting for its last packet is emitted.
     pub fn finish(&mut self, out: &mut Vec<Record>) {
-        self.assembler.finish(&mut self.samples);
+        self.decoder.finish(&mut self.samples);
         self.drain_samples(out);
     }
 
@@ -129,6 +142,9 @@ impl Pipeline {
     /// One assembled sample through calibration and heading.
     pub fn process(&mut self, s: &Sample, out: &mut Vec<Record>) {
         self.n_samples += 1;
+        let mounted = self.cfg.mounting.apply(s);
+        let s = &mounted;
+        let declination = self.declination.at(s.time);
         let dt_s = self.step_s(s);
         self.last_time = Some(s.time);
         self.last_module_time = s.module_time;
@@ -145,7 +161,7 @@ impl Pipeline {
             let a = t.attitude;
             let true_h = a
                 .mheading_deg
-                .map(|h| (h + self.cfg.declination_deg).rem_euclid(360.0));
+                .and_then(|h| declination.map(|d| (h + d).rem_euclid(360.0)));
             att.set_angles(true_h, a.mheading_deg, a.pitch_deg, a.roll_deg, a.dip_deg);
             att.rot = t
                 .rot_dpm
@@ -193,6 +209,11 @@ impl Pipeline {
         }
     }
 
+    /// The module family in use; `None` while `auto` has not decided.
+    pub fn protocol(&self) -> Option<crate::protocol::Protocol> {
+        self.decoder.protocol()
+    }
+
     /// The calibration state to save, stamped with the last sample's time;
     /// it carries the gyro bias too.
     pub fn calibration_state(&self) -> Option<crate::calib::state::CalState> {
@@ -223,7 +244,7 @@ impl Pipeline {
         CoreCounters {
             decode: self.decoder.counters(),
             samples: self.n_samples,
-            empty_cycles: self.assembler.empty_cycles,
+            empty_cycles: self.decoder.empty_cycles(),
         }
     }
 }

@@ -87,6 +87,7 @@ pub fn scenario_config(sc: &Scenario, device: &Path, dir: &Path) -> Config {
     core.calibrator.field_strength = sc.field_strength();
     core.declination_deg = sc.declination_deg();
     core.rate_hz = sc.rate_hz;
+    core.declination_set = true;
     Config {
         device_path: device.to_path_buf(),
         baud: 115_200,
@@ -97,6 +98,10 @@ pub fn scenario_config(sc: &Scenario, device: &Path, dir: &Path) -> Config {
         state_file: None,
         save_interval: Duration::from_secs(300),
         core,
+        baud_auto: false,
+        nmea: None,
+        capture: None,
+        witmotion_setup: Default::default(),
     }
 }
 

@@ -119,7 +119,6 @@ pub struct Ahrs {
     was_trusted: bool,
 }
 
-
 /// cos 30°: beyond this tilt the car model is off.
 const CAR_MAX_TILT_COS: f64 = 0.866;
 
@@ -214,10 +213,12 @@ impl Ahrs {
         if !finite {
             return None;
         }
-        if !self.started && !self.start(inp.accel_g, inp.mag) {
+        let first = !self.started;
+        if first && !self.start(inp.accel_g, inp.mag) {
             return None;
         }
-        let dt = inp.dt_s.clamp(0.0, 1.0);
+        // the first sample is where the attitude starts: nothing to propagate
+        let dt = if first { 0.0 } else { inp.dt_s.clamp(0.0, 1.0) };
         let w_m = inp.gyro_dps.map(f64::to_radians);
         // the mean rate over the step, not its end point: at 10 Hz and
         // 30°/s that is the difference between 0.1° and 1° per step

@@ -6,6 +6,8 @@ mod demo;
 mod replay;
 mod run;
 mod sim;
+mod status;
+mod view;
 mod watch;
 
 use clap::{Parser, Subcommand};
@@ -35,6 +37,8 @@ pub enum Command {
     Watch(watch::Args),
     /// Run a recorded byte stream through the pipeline; NDJSON to stdout.
     Replay(replay::Args),
+    /// Ask the running daemon how it is: device, calibration, counters.
+    Status(status::Args),
     /// Benchmarks (accuracy against the simulator's truth).
     Bench(bench::Args),
     /// The saved calibration: show it, or reset it.
@@ -58,6 +62,7 @@ pub fn dispatch(cli: Cli) -> Result<(), String> {
         Command::Demo(a) => demo::run(a),
         Command::Watch(a) => watch::run(a),
         Command::Replay(a) => replay::run(a),
+        Command::Status(a) => status::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Calibration(a) => calibration::run(a),
     }

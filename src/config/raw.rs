@@ -6,6 +6,8 @@ pub use crate::calib::EstimatorKind;
 use serde::Deserialize;
 use std::path::PathBuf;
 
+pub use super::forms::{RawBaud, RawCapture, RawLocation, RawMounting, RawWitmotion};
+
 #[derive(Clone, Debug, Default, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct RawConfig {
@@ -14,6 +16,9 @@ pub struct RawConfig {
     pub heading: RawHeading,
     pub magnetometer: RawMagnetometer,
     pub attitude: RawAttitude,
+    pub location: RawLocation,
+    pub capture: RawCapture,
+    pub witmotion: RawWitmotion,
     pub calibration: RawCalibration,
 }
 
@@ -70,6 +75,10 @@ impl Default for RawCalibration {
 #[serde(rename_all = "lowercase")]
 pub enum ProtocolName {
     Witmotion,
+    Vectornav,
+    Hipnuc,
+    /// Detect the family from the bytes.
+    Auto,
 }
 
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -77,9 +86,11 @@ pub enum ProtocolName {
 pub struct RawDevice {
     /// Serial device path.
     pub path: PathBuf,
-    /// Line speed, bits/s.
-    pub baud: u32,
+    /// Line speed, bits/s, or "auto" (try the usual rates).
+    pub baud: RawBaud,
     pub protocol: ProtocolName,
+    /// Sensor-to-body rotation: named axes or a 3×3 matrix.
+    pub mounting: RawMounting,
     /// The module's output rate, Hz (used for any dt when it sends no time).
     pub rate_hz: f64,
     /// Accelerometer full scale, g (module register 0x21).
@@ -92,8 +103,9 @@ impl Default for RawDevice {
     fn default() -> RawDevice {
         RawDevice {
             path: PathBuf::from("/dev/ttyUSB0"),
-            baud: 9600,
+            baud: RawBaud::Rate(9600),
             protocol: ProtocolName::Witmotion,
+            mounting: RawMounting::Named("x-forward,z-up".into()),
             rate_hz: 10.0,
             accel_range_g: 16.0,
             gyro_range_dps: 2000.0,
@@ -110,6 +122,10 @@ pub struct RawOutput {
     pub client_queue: usize,
     /// A client whose socket stays full this long is dropped, seconds.
     pub client_timeout_s: f64,
+    /// NMEA 0183 over TCP: address to listen on; absent = off.
+    pub nmea_tcp: Option<String>,
+    /// Most NMEA bursts per second of sample time.
+    pub nmea_rate_hz: f64,
 }
 
 impl Default for RawOutput {
@@ -118,6 +134,8 @@ impl Default for RawOutput {
             socket: PathBuf::from("/run/headingd/headingd.sock"),
             client_queue: 1024,
             client_timeout_s: 5.0,
+            nmea_tcp: None,
+            nmea_rate_hz: 10.0,
         }
     }
 }
@@ -126,7 +144,8 @@ impl Default for RawOutput {
 #[serde(deny_unknown_fields, default)]
 pub struct RawHeading {
     /// Magnetic declination, degrees, east positive: heading = mheading + this.
-    pub declination_deg: f64,
+    /// Absent: from the World Magnetic Model when `[location]` is set, else 0.
+    pub declination_deg: Option<f64>,
 }
 
 #[derive(Clone, Debug, Deserialize, PartialEq)]

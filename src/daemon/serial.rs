@@ -46,13 +46,23 @@ pub fn run(
 ) {
     let mut saver = start_saver(cfg, &pipeline);
     let mut last_complaint: Option<Instant> = None;
+    let mut capture = crate::capture::Recorder::start(cfg);
     while !stop.load(Ordering::Relaxed) {
-        match open(cfg) {
+        match crate::baud::open_probing(cfg, open) {
             Ok(port) => {
+                capture.opened(serialport::SerialPort::baud_rate(&port).ok());
                 Stats::add(&stats.opens, 1);
                 last_complaint = None;
                 tracing::info!(device = %cfg.device_path.display(), baud = cfg.baud, "device open");
-                match read_until_error(port, &mut pipeline, tx, stop, stats, saver.as_mut()) {
+                match read_until_error(
+                    port,
+                    &mut pipeline,
+                    tx,
+                    stop,
+                    stats,
+                    saver.as_mut(),
+                    &capture,
+                ) {
                     Ok(()) => break,
                     Err(e) => {
                         tracing::warn!(device = %cfg.device_path.display(), error = %e, "device lost; reopening")
@@ -102,6 +112,7 @@ fn read_until_error(
     stop: &AtomicBool,
     stats: &Stats,
     mut saver: Option<&mut Saver>,
+    capture: &crate::capture::Recorder,
 ) -> io::Result<()> {
     let mut buf = [0u8; 4096];
     let mut records = Vec::new();
@@ -127,6 +138,7 @@ fn read_until_error(
             Err(e) => return Err(e),
         };
         let now = Timestamp::now();
+        capture.record(&buf[..n]);
         Stats::add(&stats.bytes_read, n as u64);
         pipeline.push(&buf[..n], now, &mut records);
         for r in records.drain(..) {

@@ -4,9 +4,11 @@
 //! bytes; [`link`] is the only I/O: a pseudo-terminal pair and a paced writer.
 
 pub mod car;
+pub mod emit;
 pub mod generate;
 pub mod link;
 pub mod motion;
+pub mod mounted;
 pub mod rng;
 pub mod scenario;
 pub mod stream;

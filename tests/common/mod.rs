@@ -20,7 +20,12 @@ pub fn run(sc: &Scenario, seed: u64, speed: f64) -> RunResult {
 }
 
 /// The same with the daemon's configuration adjusted first.
-pub fn run_with(sc: &Scenario, seed: u64, speed: f64, tweak: impl FnOnce(&mut headingd::config::Config)) -> RunResult {
+pub fn run_with(
+    sc: &Scenario,
+    seed: u64,
+    speed: f64,
+    tweak: impl FnOnce(&mut headingd::config::Config),
+) -> RunResult {
     runtime()
         .block_on(run_over_pty(sc, seed, speed, tweak, |_, _| {}))
         .expect("scenario run")
