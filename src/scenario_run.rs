@@ -93,7 +93,9 @@ pub fn scenario_config(sc: &Scenario, device: &Path, dir: &Path) -> Config {
         baud: 115_200,
         rate_hz: sc.rate_hz,
         socket: dir.join("headingd.sock"),
-        client_queue: 4096,
+        // room for every record of the run: a test client on a busy machine
+        // must not lose any (the daemon would rightly skip them)
+        client_queue: (2 * sc.samples()).max(4096),
         client_timeout: Duration::from_secs(5),
         state_file: None,
         save_interval: Duration::from_secs(300),

@@ -78,7 +78,9 @@ pub fn chart(
     for (i, se) in series.iter().enumerate() {
         // one polyline per run of samples that have a heading
         let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
-        for (t, e) in se.points {
+        // at most ~3000 points a series: a chart, not a data file
+        let step = se.points.len().div_ceil(3000).max(1);
+        for (t, e) in se.points.iter().step_by(step) {
             match e {
                 Some(e) => runs.last_mut().map(|r| r.push((*t, e.abs()))).unwrap_or(()),
                 None if runs.last().is_some_and(|r| !r.is_empty()) => runs.push(Vec::new()),

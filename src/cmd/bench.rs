@@ -25,23 +25,79 @@ pub enum What {
         #[arg(long, value_name = "FILE")]
         svg: Option<PathBuf>,
     },
+    /// Write a scenario's samples, with the magnetometer calibrated by the
+    /// *true* calibration, as CSV for an outside filter (bench/fusion_reference.py).
+    FusionInput {
+        #[arg(long, default_value = "drive", value_parser = clap::builder::PossibleValuesParser::new(headingd::sim::scenario::NAMES))]
+        scenario: String,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        #[arg(long, value_name = "FILE")]
+        output: PathBuf,
+    },
     /// Heading, pitch and roll of each attitude mode, driving and still.
     Attitude {
         /// Noise seeds per scenario.
         #[arg(long, default_value_t = 3)]
         seeds: u64,
+        /// Write the drive's (seed 1) heading-error-vs-time chart here.
+        #[arg(long, value_name = "FILE")]
+        svg: Option<PathBuf>,
     },
 }
 
 pub fn run(a: Args) -> Result<(), String> {
     match a.what {
-        What::Attitude { seeds } => {
+        What::FusionInput { scenario, seed, output } => {
+            let sc = Scenario::by_name(&scenario).ok_or("unknown scenario")?;
+            let truth_cal = sc.true_calibration(1.0).ok_or("scenario without a calibration")?;
+            let mut text = String::from("t_s,gyro_x,gyro_y,gyro_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,mheading,pitch,roll\n");
+            for s in headingd::sim::generate(&sc, seed) {
+                let raw = nalgebra::Vector3::new(
+                    f64::from(s.mag_counts[0]),
+                    f64::from(s.mag_counts[1]),
+                    f64::from(s.mag_counts[2]),
+                );
+                let m = truth_cal.apply(&raw);
+                text.push_str(&format!(
+                    "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                    s.t_s, s.gyro_dps.x, s.gyro_dps.y, s.gyro_dps.z, s.accel_g.x, s.accel_g.y, s.accel_g.z, m.x, m.y, m.z, s.mheading_deg, s.pitch_deg, s.roll_deg
+                ));
+            }
+            std::fs::write(&output, text).map_err(|e| format!("{}: {e}", output.display()))?;
+            eprintln!("wrote {} ({} Hz, {} s)", output.display(), sc.rate_hz, sc.duration_s);
+            Ok(())
+        }
+        What::Attitude { seeds, svg } => {
             let started = std::time::Instant::now();
             let rows = headingd::accuracy::attitude::run_all(seeds.max(1));
-            print!(
-                "{}",
-                headingd::accuracy::attitude::markdown(&rows, seeds.max(1))
-            );
+            print!("{}", headingd::accuracy::attitude::markdown(&rows, seeds.max(1)));
+            if let Some(path) = svg {
+                let sc = Scenario::drive();
+                let st = run_scenario(&Scenario::aniso(), 1001, EstimatorKind::Als, Mode::Tilt, None).state;
+                let tilt = run_scenario(&sc, 1, EstimatorKind::Als, Mode::Tilt, st.as_ref());
+                let ahrs = run_scenario(&sc, 1, EstimatorKind::Als, Mode::Ahrs, st.as_ref());
+                let text = chart(
+                    "Drive (seed 1), restored calibration: |heading error|",
+                    sc.duration_s,
+                    20.0,
+                    &[(2.0, "2° target")],
+                    &[
+                        Series {
+                            label: "tilt (accelerometer only)",
+                            colour: "#d62728",
+                            points: &tilt.track,
+                        },
+                        Series {
+                            label: "ahrs (car model)",
+                            colour: "#1f77b4",
+                            points: &ahrs.track,
+                        },
+                    ],
+                );
+                std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+                eprintln!("wrote {}", path.display());
+            }
             eprintln!("bench attitude: {:.1} s", started.elapsed().as_secs_f64());
             Ok(())
         }
