@@ -1,7 +1,7 @@
 //! The pure core: serial bytes in, records out.
 //!
 //! ```text
-//! bytes ─► Decoder ─► Packet ─► Assembler ─► Sample ─► Calibrator ─► tilt/heading ─► Record
+//! bytes ─► ModuleDecoder (any protocol) ─► Sample ─► mounting ─► Calibrator ─► tilt/heading ─► Record
 //! ```
 //!
 //! No I/O and no clock: the caller passes the host time at which the bytes
@@ -9,9 +9,10 @@
 //! The daemon, `replay`, `demo` and the tests all drive this one type, so a
 //! stream gives the same records however fast it is fed.
 
-use crate::attitude::tilt;
+use crate::attitude::{AttitudeConfig, AttitudeEngine};
 use crate::calib::{Calibrator, CalibratorConfig, MagStatus};
-use crate::protocol::witmotion::{DecodeCounters, Decoder, Packet, Scales};
+use crate::protocol::witmotion::Scales;
+use crate::protocol::{DecodeCounters, ModuleDecoder, ProtocolSetting};
 use crate::report::{Att, Cal, Record};
 use crate::sample::Sample;
 use crate::time::Timestamp;
@@ -23,9 +24,21 @@ pub struct CoreConfig {
     /// Reported as `device` in every record.
     pub device: Arc<str>,
     pub scales: Scales,
+    /// Which module family the bytes are, or `auto`.
+    pub protocol: ProtocolSetting,
     pub calibrator: CalibratorConfig,
     /// Added to the magnetic heading to give the true heading, degrees east.
     pub declination_deg: f64,
+    /// The module's output rate: the time step when it sends no time.
+    pub rate_hz: f64,
+    pub attitude: AttitudeConfig,
+    /// Sensor-to-body rotation, applied before calibration and attitude.
+    pub mounting: crate::mounting::Mounting,
+    /// Where the vehicle is: declination from the World Magnetic Model for
+    /// the sample's date, unless `declination_set`.
+    pub location: Option<crate::geomag::Location>,
+    /// Whether `declination_deg` was configured (it overrides the model).
+    pub declination_set: bool,
 }
 
 impl Default for CoreConfig {
@@ -33,8 +46,14 @@ impl Default for CoreConfig {
         CoreConfig {
             device: Arc::from("sim"),
             scales: Scales::default(),
+            protocol: ProtocolSetting::default(),
             calibrator: CalibratorConfig::default(),
             declination_deg: 0.0,
+            rate_hz: 10.0,
+            attitude: AttitudeConfig::default(),
+            mounting: crate::mounting::Mounting::identity(),
+            location: None,
+            declination_set: false,
         }
     }
 }
@@ -51,14 +70,27 @@ pub struct CoreCounters {
 
 pub struct Pipeline {
     cfg: CoreConfig,
-    decoder: Decoder,
-    assembler: crate::assembler::Assembler,
+    decoder: ModuleDecoder,
     calibrator: Calibrator,
+    attitude: AttitudeEngine,
     samples: Vec<Sample>,
+    declination: crate::geomag::Declination,
     last_cal: Option<(Timestamp, MagStatus)>,
     last_time: Option<Timestamp>,
+    last_module_time: bool,
     n_samples: u64,
     implausible: u64,
+}
+
+/// The accelerometer reading if it shows gravity alone, as far as one
+/// sample can tell: its magnitude within 1 % of 1 g and, with a gyro, the
+/// body turning slower than 3°/s. The calibrator uses it for the dip test
+/// and its error probes only; in a turn or under braking it gets `None`
+/// rather than a tilted "up" that would look like a magnetic disturbance.
+fn quiet_accel(s: &Sample) -> Option<nalgebra::Vector3<f64>> {
+    let a = s.accel_g?;
+    let turning = s.gyro_dps.is_some_and(|w| w.norm() > 3.0);
+    ((a.norm() - 1.0).abs() < 0.01 && !turning).then_some(a)
 }
 
 /// Interval between CAL records, seconds of sample time.
@@ -68,12 +100,17 @@ impl Pipeline {
     pub fn new(cfg: CoreConfig) -> Pipeline {
         Pipeline {
             calibrator: Calibrator::new(cfg.calibrator.clone()),
+            attitude: AttitudeEngine::new(&cfg.attitude),
+            decoder: ModuleDecoder::new(cfg.protocol, cfg.scales),
+            declination: match cfg.location {
+                Some(at) if !cfg.declination_set => crate::geomag::Declination::model(at),
+                _ => crate::geomag::Declination::Fixed(cfg.declination_deg),
+            },
             cfg,
-            decoder: Decoder::new(),
-            assembler: crate::assembler::Assembler::new(),
             samples: Vec::new(),
             last_cal: None,
             last_time: None,
+            last_module_time: false,
             n_samples: 0,
             implausible: 0,
         }
@@ -82,23 +119,19 @@ impl Pipeline {
     /// For byte streams with no read times (files): samples without module
     /// time are stamped at `rate_hz` from `start`.
     pub fn with_synthetic_clock(mut self, start: Timestamp, rate_hz: f64) -> Pipeline {
-        self.assembler = std::mem::take(&mut self.assembler).with_synthetic_clock(start, rate_hz);
+        self.decoder = self.decoder.with_synthetic_clock(start, rate_hz);
         self
     }
 
     /// Feeds bytes read at `host_time`; records for completed samples go to `out`.
     pub fn push(&mut self, bytes: &[u8], host_time: Timestamp, out: &mut Vec<Record>) {
-        self.decoder.push(bytes);
-        while let Some(frame) = self.decoder.next_frame() {
-            let packet = Packet::parse(&frame, &self.cfg.scales);
-            self.assembler.push(&packet, host_time, &mut self.samples);
-        }
+        self.decoder.push(bytes, host_time, &mut self.samples);
         self.drain_samples(out);
     }
 
     /// Ends the stream: a cycle still waiting for its last packet is emitted.
     pub fn finish(&mut self, out: &mut Vec<Record>) {
-        self.assembler.finish(&mut self.samples);
+        self.decoder.finish(&mut self.samples);
         self.drain_samples(out);
     }
 
@@ -106,7 +139,7 @@ impl Pipeline {
     /// was reopened), so no sample mixes packets from before and after a
     /// gap. The calibration is kept.
     pub fn discard_partial(&mut self) {
-        self.assembler.finish(&mut self.samples);
+        self.decoder.finish(&mut self.samples);
         self.samples.clear();
     }
 
@@ -121,23 +154,34 @@ impl Pipeline {
     /// One assembled sample through calibration and heading.
     pub fn process(&mut self, s: &Sample, out: &mut Vec<Record>) {
         self.n_samples += 1;
-        self.last_time = Some(s.time);
+        // NaN, infinite and absurd values go before anything uses them
         let mut checked = s.clone();
         self.implausible += crate::plausible::sanitize(&mut checked);
-        let s = &checked;
+        let mounted = self.cfg.mounting.apply(&checked);
+        let s = &mounted;
+        let declination = self.declination.at(s.time);
+        let dt_s = self.step_s(s);
+        self.last_time = Some(s.time);
+        self.last_module_time = s.module_time;
+        let level = quiet_accel(s);
         let mag = s
             .mag_raw
-            .and_then(|raw| self.calibrator.update(&raw, s.accel_g.as_ref(), s.time));
+            .and_then(|raw| self.calibrator.update(&raw, level.as_ref(), s.time));
         let status = self.calibrator.status();
         let mut att = Att::new(self.cfg.device.clone(), s.time, status.letter());
         if let Some(a) = &s.accel_g {
             att.set_accel_g(a);
-            if let Some(t) = tilt::attitude(a, mag.as_ref()) {
-                let true_h = t
-                    .mheading_deg
-                    .map(|h| (h + self.cfg.declination_deg).rem_euclid(360.0));
-                att.set_angles(true_h, t.mheading_deg, t.pitch_deg, t.roll_deg, t.dip_deg);
-            }
+        }
+        if let Some(t) = self.attitude.update(s, mag.as_ref(), status, dt_s) {
+            let a = t.attitude;
+            let true_h = a
+                .mheading_deg
+                .and_then(|h| declination.map(|d| (h + d).rem_euclid(360.0)));
+            att.set_angles(true_h, a.mheading_deg, a.pitch_deg, a.roll_deg, a.dip_deg);
+            att.rot = t
+                .rot_dpm
+                .filter(|r| r.is_finite())
+                .map(|r| crate::report::round(r, 2));
         }
         if let Some(m) = &mag {
             att.set_mag(m, self.cfg.calibrator.field_strength);
@@ -162,17 +206,49 @@ impl Pipeline {
         }
     }
 
-    /// The calibration state to save, stamped with the last sample's time.
-    pub fn calibration_state(&self) -> Option<crate::calib::state::CalState> {
-        self.calibrator.snapshot(&self.cfg.device, self.last_time?)
+    /// The time step to this sample: from the module's clock when both it
+    /// and the previous sample carry it (and it is plausible), else the
+    /// configured output rate. Never the host clock.
+    fn step_s(&self, s: &Sample) -> f64 {
+        let nominal = 1.0 / self.cfg.rate_hz;
+        match self.last_time {
+            Some(t) if s.module_time && self.last_module_time => {
+                let dt = s.time.secs_since(t);
+                if dt > 0.0 && dt <= 1.0 {
+                    dt
+                } else {
+                    nominal
+                }
+            }
+            _ => nominal,
+        }
     }
 
-    /// Continues from a saved calibration state.
+    /// The module family in use; `None` while `auto` has not decided.
+    pub fn protocol(&self) -> Option<crate::protocol::Protocol> {
+        self.decoder.protocol()
+    }
+
+    /// The calibration state to save, stamped with the last sample's time;
+    /// it carries the gyro bias too.
+    pub fn calibration_state(&self) -> Option<crate::calib::state::CalState> {
+        let mut st = self
+            .calibrator
+            .snapshot(&self.cfg.device, self.last_time?)?;
+        st.gyro_bias_dps = self.attitude.gyro_bias_dps().map(|b| [b.x, b.y, b.z]);
+        Some(st)
+    }
+
+    /// Continues from a saved calibration state (and gyro bias).
     pub fn restore_calibration(
         &mut self,
         st: &crate::calib::state::CalState,
     ) -> Result<(), String> {
-        self.calibrator.restore(st)
+        self.calibrator.restore(st)?;
+        if let Some(b) = st.gyro_bias_dps {
+            self.attitude.set_gyro_bias_dps(&nalgebra::Vector3::from(b));
+        }
+        Ok(())
     }
 
     pub fn calibrator(&self) -> &Calibrator {
@@ -183,7 +259,7 @@ impl Pipeline {
         CoreCounters {
             decode: self.decoder.counters(),
             samples: self.n_samples,
-            empty_cycles: self.assembler.empty_cycles,
+            empty_cycles: self.decoder.empty_cycles(),
             implausible_values: self.implausible,
         }
     }

@@ -86,20 +86,28 @@ pub fn scenario_config(sc: &Scenario, device: &Path, dir: &Path) -> Config {
     };
     core.calibrator.field_strength = sc.field_strength();
     core.declination_deg = sc.declination_deg();
+    core.rate_hz = sc.rate_hz;
+    core.declination_set = true;
     Config {
         device_path: device.to_path_buf(),
         baud: 115_200,
         rate_hz: sc.rate_hz,
         socket: dir.join("headingd.sock"),
-        client_queue: 4096,
+        // room for every record of the run: a test client on a busy machine
+        // must not lose any (the daemon would rightly skip them)
+        client_queue: (2 * sc.samples()).max(4096),
         client_timeout: Duration::from_secs(5),
         state_file: None,
         save_interval: Duration::from_secs(300),
         core,
+        baud_auto: false,
+        nmea: None,
+        capture: None,
+        witmotion_setup: Default::default(),
         service: crate::config::ServiceConfig {
-            // room for a client reading a fast-fed stream (speed 0) to lag
-            // by its client_queue records without skipping any
-            client_buffer_bytes: 4 << 20,
+            // as client_queue above: room for every record of the run, so a
+            // client reading a fast-fed stream (speed 0) skips none
+            client_buffer_bytes: 1 << 30,
             ..crate::config::ServiceConfig::for_rate(sc.rate_hz)
         },
     }

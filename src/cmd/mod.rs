@@ -7,6 +7,8 @@ mod demo;
 mod replay;
 mod run;
 mod sim;
+mod status;
+mod view;
 mod watch;
 
 use clap::{Parser, Subcommand};
@@ -38,6 +40,8 @@ pub enum Command {
     Replay(replay::Args),
     /// Check a configuration file as `run` would, touching nothing else.
     CheckConfig(check_config::Args),
+    /// Ask the running daemon how it is: device, calibration, counters.
+    Status(status::Args),
     /// Benchmarks (accuracy against the simulator's truth).
     Bench(bench::Args),
     /// The saved calibration: show it, or reset it.
@@ -62,6 +66,7 @@ pub fn dispatch(cli: Cli) -> Result<(), String> {
         Command::Watch(a) => watch::run(a),
         Command::Replay(a) => replay::run(a),
         Command::CheckConfig(a) => check_config::run(a),
+        Command::Status(a) => status::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Calibration(a) => calibration::run(a),
     }

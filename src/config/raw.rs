@@ -6,6 +6,8 @@ pub use crate::calib::EstimatorKind;
 use serde::Deserialize;
 use std::path::PathBuf;
 
+pub use super::forms::{RawBaud, RawCapture, RawLocation, RawMounting, RawWitmotion};
+
 #[derive(Clone, Debug, Default, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct RawConfig {
@@ -13,7 +15,42 @@ pub struct RawConfig {
     pub output: RawOutput,
     pub heading: RawHeading,
     pub magnetometer: RawMagnetometer,
+    pub attitude: RawAttitude,
+    pub location: RawLocation,
+    pub capture: RawCapture,
+    pub witmotion: RawWitmotion,
     pub calibration: RawCalibration,
+}
+
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawAttitude {
+    /// "ahrs" (gyro-aided; the default) or "tilt" (accelerometer only).
+    pub mode: crate::attitude::Mode,
+    /// "car" (lateral force = speed × yaw rate) or "generic".
+    pub vehicle: crate::attitude::ahrs::Vehicle,
+    /// Gyro white noise per sample, °/s.
+    pub gyro_noise_dps: f64,
+    /// Gyro bias random walk, °/s per √s.
+    pub gyro_bias_walk_dps: f64,
+    /// Accelerometer noise plus what the vehicle model leaves out, g.
+    pub accel_noise_g: f64,
+    /// Heading noise of one magnetometer reading, degrees.
+    pub heading_noise_deg: f64,
+}
+
+impl Default for RawAttitude {
+    fn default() -> RawAttitude {
+        let a = crate::attitude::AttitudeConfig::default();
+        RawAttitude {
+            mode: a.mode,
+            vehicle: a.ahrs.vehicle,
+            gyro_noise_dps: a.ahrs.gyro_noise_dps,
+            gyro_bias_walk_dps: a.ahrs.gyro_bias_walk_dps,
+            accel_noise_g: a.ahrs.accel_noise_g,
+            heading_noise_deg: a.ahrs.heading_noise_deg,
+        }
+    }
 }
 
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -38,6 +75,10 @@ impl Default for RawCalibration {
 #[serde(rename_all = "lowercase")]
 pub enum ProtocolName {
     Witmotion,
+    Vectornav,
+    Hipnuc,
+    /// Detect the family from the bytes.
+    Auto,
 }
 
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -45,9 +86,11 @@ pub enum ProtocolName {
 pub struct RawDevice {
     /// Serial device path.
     pub path: PathBuf,
-    /// Line speed, bits/s.
-    pub baud: u32,
+    /// Line speed, bits/s, or "auto" (try the usual rates).
+    pub baud: RawBaud,
     pub protocol: ProtocolName,
+    /// Sensor-to-body rotation: named axes or a 3×3 matrix.
+    pub mounting: RawMounting,
     /// The module's output rate, Hz (used for any dt when it sends no time).
     pub rate_hz: f64,
     /// Accelerometer full scale, g (module register 0x21).
@@ -62,8 +105,9 @@ impl Default for RawDevice {
     fn default() -> RawDevice {
         RawDevice {
             path: PathBuf::from("/dev/ttyUSB0"),
-            baud: 9600,
+            baud: RawBaud::Rate(9600),
             protocol: ProtocolName::Witmotion,
+            mounting: RawMounting::Named("x-forward,z-up".into()),
             rate_hz: 10.0,
             accel_range_g: 16.0,
             gyro_range_dps: 2000.0,
@@ -88,6 +132,10 @@ pub struct RawOutput {
     pub client_buffer_bytes: usize,
     /// Group owning the socket file (mode 0660); absent = the daemon's own.
     pub socket_group: Option<String>,
+    /// NMEA 0183 over TCP: address to listen on; absent = off.
+    pub nmea_tcp: Option<String>,
+    /// Most NMEA bursts per second of sample time.
+    pub nmea_rate_hz: f64,
 }
 
 impl Default for RawOutput {
@@ -99,6 +147,8 @@ impl Default for RawOutput {
             max_clients: 64,
             client_buffer_bytes: 65536,
             socket_group: None,
+            nmea_tcp: None,
+            nmea_rate_hz: 10.0,
         }
     }
 }
@@ -107,7 +157,8 @@ impl Default for RawOutput {
 #[serde(deny_unknown_fields, default)]
 pub struct RawHeading {
     /// Magnetic declination, degrees, east positive: heading = mheading + this.
-    pub declination_deg: f64,
+    /// Absent: from the World Magnetic Model when `[location]` is set, else 0.
+    pub declination_deg: Option<f64>,
 }
 
 #[derive(Clone, Debug, Deserialize, PartialEq)]

@@ -32,7 +32,7 @@ use server::ClientSettings;
 use stats::Stats;
 use std::io;
 use std::sync::{mpsc, Arc};
-use tokio::sync::watch;
+use tokio::sync::{broadcast, watch};
 
 /// One encoded NDJSON line, shared by every client.
 pub type Line = Arc<[u8]>;
@@ -49,6 +49,8 @@ pub struct DaemonHandle {
     pub stats: Arc<Stats>,
     cfg: Config,
     socket_id: server::SocketId,
+    /// The NMEA 0183 TCP server, when configured.
+    pub nmea: Option<crate::nmea::server::NmeaServer>,
 }
 
 impl DaemonHandle {
@@ -83,10 +85,27 @@ impl DaemonHandle {
             stats.clone(),
             settings_rx,
         ));
+        // the NMEA server reads the record lines from a broadcast channel,
+        // made only when it is configured
+        let (nmea_tx, nmea) = match &cfg.nmea {
+            Some(n) => {
+                let (tx, rx) = broadcast::channel::<Line>(cfg.client_queue);
+                let server = crate::nmea::server::start(
+                    n,
+                    rx,
+                    stop_server.subscribe(),
+                    cfg.client_queue,
+                    cfg.client_timeout,
+                )?;
+                (Some(tx), Some(server))
+            }
+            None => (None, None),
+        };
         let (control, control_rx) = mpsc::channel();
         let serial = {
             let out = Outputs {
                 hub: hub.clone(),
+                nmea: nmea_tx,
                 stats: stats.clone(),
             };
             let mut pipeline = Pipeline::new(cfg.core.clone());
@@ -108,6 +127,7 @@ impl DaemonHandle {
             stats,
             cfg,
             socket_id,
+            nmea,
         })
     }
 
@@ -146,6 +166,9 @@ impl DaemonHandle {
         };
         let _ = self.stop_server.send(true);
         let _ = (&mut self.server).await;
+        if let Some(n) = self.nmea.take() {
+            n.join().await;
+        }
         self.socket_id.remove_if_ours(&self.cfg.socket);
         tracing::info!("headingd stopped");
         pipeline

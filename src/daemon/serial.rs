@@ -17,6 +17,7 @@ use super::device::{self, Backoff, Complaints, Tracker};
 use super::hub::Hub;
 use super::notify::Notifier;
 use super::stats::Stats;
+use super::Line;
 use crate::config::Config;
 use crate::pipeline::Pipeline;
 use crate::report::{DeviceState, Status};
@@ -27,6 +28,7 @@ use std::io::{self, Read};
 use std::sync::mpsc;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
+use tokio::sync::broadcast;
 
 /// Longest a read waits for data before control messages are looked at.
 const READ_TIMEOUT_MAX: Duration = Duration::from_millis(100);
@@ -44,6 +46,8 @@ pub enum Control {
 pub struct Outputs {
     /// Every record and status line, straight to every client.
     pub hub: Arc<Hub>,
+    /// Record lines for the NMEA server, when one is configured.
+    pub nmea: Option<broadcast::Sender<Line>>,
     pub stats: Arc<Stats>,
 }
 
@@ -71,6 +75,7 @@ pub fn run(
 ) -> Pipeline {
     let mut r = Reader {
         saver: start_saver(&cfg, &pipeline),
+        capture: crate::capture::Recorder::start(&cfg),
         tracker: Tracker::new(cfg.service.stale_after),
         cfg,
         pipeline,
@@ -83,7 +88,10 @@ pub fn run(
     };
     r.announce();
     loop {
-        let end = match open(&r.cfg, r.read_timeout()) {
+        let timeout = r.read_timeout();
+        // at the configured rate or, with baud = "auto", the one the bytes
+        // prove; then the configured module setup, if any
+        let end = match crate::baud::open_probing(&r.cfg, |c| open(c, timeout)) {
             Ok(port) => r.serve(port, control),
             Err(e) => {
                 r.open_failed(&e);
@@ -130,6 +138,8 @@ fn start_saver(cfg: &Config, pipeline: &Pipeline) -> Option<Saver> {
 struct Reader<'a> {
     /// Saves the calibration periodically and at the end (issue #3).
     saver: Option<Saver>,
+    /// Records the raw bytes, when `[capture]` is configured.
+    capture: crate::capture::Recorder,
     cfg: Config,
     pipeline: Pipeline,
     out: &'a Outputs,
@@ -234,6 +244,9 @@ impl Reader<'_> {
             self.finish_saver();
             self.saver = start_saver(&new, &self.pipeline);
         }
+        if new.capture != self.cfg.capture {
+            self.capture = crate::capture::Recorder::start(&new);
+        }
         self.tracker = Tracker::new(new.service.stale_after);
         self.cfg = new;
         self.backoff.reset();
@@ -246,6 +259,7 @@ impl Reader<'_> {
     /// Reads an open port until it fails (`None`: reopen) or a control
     /// message arrives.
     fn serve(&mut self, port: TTYPort, control: &mpsc::Receiver<Control>) -> Option<Control> {
+        self.capture.opened(port.baud_rate().ok());
         self.opens += 1;
         Stats::add(&self.out.stats.opens, 1);
         self.backoff.reset();
@@ -295,6 +309,7 @@ impl Reader<'_> {
                 Ok(0) => return Err(io::Error::new(io::ErrorKind::UnexpectedEof, "end of file")),
                 Ok(n) => {
                     let host_time = Timestamp::now();
+                    self.capture.record(&buf[..n]);
                     Stats::add(&self.out.stats.bytes_read, n as u64);
                     let before = self.pipeline.counters().samples;
                     self.pipeline.push(&buf[..n], host_time, &mut records);
@@ -307,6 +322,10 @@ impl Reader<'_> {
                         r.write_json(&mut line);
                         Stats::add(&self.out.stats.records, 1);
                         self.out.hub.send(&line);
+                        if let Some(tx) = &self.out.nmea {
+                            // no receivers is fine: no NMEA client right now
+                            let _ = tx.send(Line::from(line.as_slice()));
+                        }
                     }
                 }
                 // serialport's timeout means "no data", not an error

@@ -151,6 +151,7 @@ pub fn write_att(a: &Att, out: &mut Vec<u8>) {
         mheading,
         pitch,
         roll,
+        rot,
         dip,
         mag_len,
         mag_x,
@@ -178,6 +179,7 @@ pub fn write_att(a: &Att, out: &mut Vec<u8>) {
     field(out, b",\"mheading\":", *mheading);
     field(out, b",\"pitch\":", *pitch);
     field(out, b",\"roll\":", *roll);
+    field(out, b",\"rot\":", *rot);
     field(out, b",\"dip\":", *dip);
     field(out, b",\"mag_len\":", *mag_len);
     field(out, b",\"mag_x\":", *mag_x);
@@ -254,6 +256,7 @@ mod tests {
         a.mheading = f(3);
         a.pitch = f(3);
         a.roll = f(3);
+        a.rot = f(1);
         a.dip = f(3);
         a.mag_len = f(6);
         a.mag_x = f(5);
