@@ -132,6 +132,9 @@ fn sighup_reopens_the_new_device_without_dropping_clients_and_sigterm_exits_0() 
     let cycles = encode_cycles(&sc, &sim, &Default::default());
     rt().block_on(async {
         let mut c = Client::connect(&d.0.join("s.sock")).await.unwrap();
+        // VERSION means the daemon has taken the client in: records from
+        // now on reach it
+        assert_eq!(c.next(T).await.unwrap().unwrap()["class"], "VERSION");
         write_cycles(&mut a, &cycles[..10]);
         next_where(
             &mut c,

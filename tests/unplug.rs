@@ -30,6 +30,9 @@ fn twenty_unplugs_keep_the_client_and_the_calibration_and_leak_nothing() {
         let cycles = encode_cycles(&sc, &sim, &cfg.core.scales);
         let daemon = DaemonHandle::start(cfg.clone()).unwrap();
         let mut c = Client::connect(&cfg.socket).await.unwrap();
+        // VERSION means the daemon has taken the client in: records from
+        // now on reach it
+        assert_eq!(c.next(T).await.unwrap().unwrap()["class"], "VERSION");
         let mut baseline = None;
         let mut last_learned = 0;
         let mut slowest = Duration::ZERO;
