@@ -221,6 +221,8 @@ impl Pipeline {
             .calibrator
             .snapshot(&self.cfg.device, self.last_time?)?;
         st.gyro_bias_dps = self.attitude.gyro_bias_dps().map(|b| [b.x, b.y, b.z]);
+        let m = self.cfg.mounting.matrix();
+        st.mounting = Some([0, 1, 2].map(|r| [0, 1, 2].map(|c| m[(r, c)])));
         Some(st)
     }
 
@@ -229,6 +231,13 @@ impl Pipeline {
         &mut self,
         st: &crate::calib::state::CalState,
     ) -> Result<(), String> {
+        // the calibration lives in the mounted (body) frame
+        if let Some(rows) = st.mounting {
+            let saved = nalgebra::Matrix3::from_fn(|r, c| rows[r][c]);
+            if (saved - self.cfg.mounting.matrix()).norm() > 1e-6 {
+                return Err("learned under another device.mounting".into());
+            }
+        }
         self.calibrator.restore(st)?;
         if let Some(b) = st.gyro_bias_dps {
             self.attitude.set_gyro_bias_dps(&nalgebra::Vector3::from(b));

@@ -27,8 +27,16 @@ fn run(sc: &Scenario, seed: u64, state: Option<&Path>, mode: Mode) -> RunResult 
 }
 
 fn tilt_errors(r: &RunResult) -> (ErrorStats, ErrorStats) {
-    let pitch = ErrorStats::of(r.att.iter().map(|p| p.pitch.unwrap() - r.sim[p.index].pitch_deg));
-    let roll = ErrorStats::of(r.att.iter().map(|p| angle_diff_deg(p.roll.unwrap(), r.sim[p.index].roll_deg)));
+    let pitch = ErrorStats::of(
+        r.att
+            .iter()
+            .map(|p| p.pitch.unwrap() - r.sim[p.index].pitch_deg),
+    );
+    let roll = ErrorStats::of(
+        r.att
+            .iter()
+            .map(|p| angle_diff_deg(p.roll.unwrap(), r.sim[p.index].roll_deg)),
+    );
     (pitch, roll)
 }
 
@@ -53,7 +61,8 @@ fn a_drive_meets_the_targets_with_the_daemons_own_calibration() {
     assert!(pitch.rms <= 1.0, "pitch RMS {:.3}", pitch.rms);
     assert!(roll.rms <= 1.0, "roll RMS {:.3}", roll.rms);
     // the gyro bias was learned and kept with the calibration
-    let saved: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.0.join("calibration.json")).unwrap()).unwrap();
+    let saved: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.0.join("calibration.json")).unwrap()).unwrap();
     let b = saved["gyro_bias_dps"].as_array().expect("gyro bias saved");
     let truth = Scenario::drive().gyro_bias_dps;
     for i in 0..3 {
@@ -61,9 +70,16 @@ fn a_drive_meets_the_targets_with_the_daemons_own_calibration() {
         assert!(e.abs() < 0.05, "gyro bias axis {i} off by {e:.3} deg/s");
     }
     // rate of turn is reported: the first left turn is +8°/s counter-clockwise
-    let turning = r.att_json.iter().find(|v| v["time"] == Scenario::drive().start.add_secs(35.0).to_string()).unwrap();
+    let turning = r
+        .att_json
+        .iter()
+        .find(|v| v["time"] == Scenario::drive().start.add_secs(35.0).to_string())
+        .unwrap();
     let rot = turning["rot"].as_f64().expect("rot");
-    assert!((rot + 8.0 * 60.0).abs() < 30.0, "rot {rot} deg/min, want about -480 (to port)");
+    assert!(
+        (rot + 8.0 * 60.0).abs() < 30.0,
+        "rot {rot} deg/min, want about -480 (to port)"
+    );
 }
 
 #[test]
@@ -82,7 +98,19 @@ fn still_and_slow_scenarios_get_no_worse_than_tilt() {
         let t = run(&sc, 7, None, Mode::Tilt);
         let ha = stats_after(&a.track(), 40.0, 180.0);
         let ht = stats_after(&t.track(), 40.0, 180.0);
-        assert!(ha.rms <= ht.rms, "{}: ahrs RMS {:.3} vs tilt {:.3}", sc.name, ha.rms, ht.rms);
-        assert!(ha.max <= ht.max + 0.3, "{}: ahrs max {:.3} vs tilt {:.3}", sc.name, ha.max, ht.max);
+        assert!(
+            ha.rms <= ht.rms,
+            "{}: ahrs RMS {:.3} vs tilt {:.3}",
+            sc.name,
+            ha.rms,
+            ht.rms
+        );
+        assert!(
+            ha.max <= ht.max + 0.3,
+            "{}: ahrs max {:.3} vs tilt {:.3}",
+            sc.name,
+            ha.max,
+            ht.max
+        );
     }
 }

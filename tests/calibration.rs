@@ -187,3 +187,40 @@ fn a_corrupt_state_file_is_set_aside_and_the_daemon_starts_fresh() {
     // and the new calibration was saved at exit
     assert!(matches!(headingd::statefile::peek(&state), Ok(Some(_))));
 }
+
+#[test]
+fn a_calibration_learned_under_another_mounting_is_not_used() {
+    let dir = TempDir::new("remount").unwrap();
+    let state = dir.0.join("calibration.json");
+    let first = run_with_state(&Scenario::tumble(), 8, &state);
+    common::assert_complete(&first);
+    let path = state.clone();
+    let m = headingd::mounting::Mounting::from_named("y-forward,z-up").unwrap();
+    let second = common::runtime()
+        .block_on(run_over_pty(
+            &Scenario::tumble(),
+            9,
+            0.0,
+            move |c| {
+                c.state_file = Some(path);
+                c.core.mounting = m;
+            },
+            |_, _| {},
+        ))
+        .expect("scenario run");
+    // a fresh start: no heading at the first sample, the old file kept aside
+    assert!(
+        second.att[0].error.is_none(),
+        "restored across a mounting change"
+    );
+    let aside = std::fs::read_dir(&dir.0)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| {
+            e.file_name()
+                .to_string_lossy()
+                .starts_with("calibration.json.bad-")
+        })
+        .count();
+    assert_eq!(aside, 1);
+}

@@ -193,3 +193,37 @@ fn daemon_binary_serves_a_pty_and_stops_cleanly_on_sigterm() {
         .unwrap();
     assert!(!out.status.success(), "show without a file must fail");
 }
+
+#[test]
+fn sigkill_during_saves_never_leaves_a_broken_state_file() {
+    use std::io::Read;
+    let d = tmp("cli-kill");
+    let state = d.0.join("calibration.json");
+    let mut rng = headingd::sim::rng::Rng::new(42);
+    let mut seen = std::collections::HashSet::new();
+    for round in 0..100 {
+        let mut child = headingd()
+            .args(["calibration", "save-loop", "--state-file"])
+            .arg(&state)
+            .stdout(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // wait until it is saving (a message), then kill it at a random
+        // moment within the next 20 ms: the randomness is the point here
+        let mut buf = [0u8; 7];
+        child.stdout.take().unwrap().read_exact(&mut buf).unwrap();
+        assert_eq!(&buf, b"saving\n");
+        std::thread::sleep(std::time::Duration::from_micros(
+            (rng.uniform() * 20_000.0) as u64,
+        ));
+        unsafe { libc::kill(child.id() as i32, libc::SIGKILL) };
+        child.wait().unwrap();
+        // whatever moment it died at, the file is one whole state
+        let text = std::fs::read(&state).unwrap_or_else(|e| panic!("round {round}: {e}"));
+        let st: headingd::calib::state::CalState = serde_json::from_slice(&text)
+            .unwrap_or_else(|e| panic!("round {round}: corrupt state file: {e}"));
+        seen.insert(st.counters.learned);
+    }
+    // both versions were caught at some point (the kills did land mid-loop)
+    assert_eq!(seen.len(), 2, "only saw {seen:?}");
+}

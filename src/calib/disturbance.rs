@@ -50,6 +50,20 @@ pub struct Detector {
 }
 
 impl Detector {
+    /// A detector that already knows the dip to expect (from the World
+    /// Magnetic Model); `None` learns it from the data.
+    pub fn expecting(dip_deg: Option<f64>) -> Detector {
+        Detector {
+            dip_ref_deg: dip_deg.filter(|d| d.is_finite()),
+            dip_n: if dip_deg.is_some() {
+                DIP_MIN_SAMPLES
+            } else {
+                0
+            },
+            ..Detector::default()
+        }
+    }
+
     /// `ratio` = |calibrated field| / expected; `dip_deg` if attitude is known.
     pub fn update(
         &mut self,

@@ -62,6 +62,9 @@ impl EstimatorKind {
 pub struct CalibratorConfig {
     /// Local field strength in output units (1 = normalised).
     pub field_strength: f64,
+    /// The field's dip where the vehicle is (World Magnetic Model), if known:
+    /// the disturbance test uses it from the start instead of learning it.
+    pub expected_dip_deg: Option<f64>,
     /// Counts divided out before fitting; `None` = the first sample's magnitude.
     pub scale_counts: Option<f64>,
     pub estimator: EstimatorKind,
@@ -89,6 +92,7 @@ impl Default for CalibratorConfig {
     fn default() -> CalibratorConfig {
         CalibratorConfig {
             field_strength: 1.0,
+            expected_dip_deg: None,
             scale_counts: None,
             estimator: EstimatorKind::Als,
             rls: RlsSettings::default(),
@@ -208,6 +212,7 @@ const SLOW_FRACTION: f64 = 0.01;
 
 impl Calibrator {
     pub fn new(cfg: CalibratorConfig) -> Calibrator {
+        let expected_dip = cfg.expected_dip_deg;
         let engine = match cfg.estimator {
             EstimatorKind::Rls => Engine::Rls(PaperRls::new(cfg.rls)),
             EstimatorKind::Als => Engine::Als(StagedAls::new(cfg.als)),
@@ -227,7 +232,7 @@ impl Calibrator {
             stage: None,
             sigma_deg: None,
             noise: NoiseEstimator::default(),
-            detector: Detector::default(),
+            detector: Detector::expecting(expected_dip),
             trusted: false,
             status: MagStatus::Calibrating,
             counters: CalCounters::default(),
@@ -444,6 +449,7 @@ impl Calibrator {
             noise: self.noise.clone(),
             detector: self.detector.clone(),
             gyro_bias_dps: None,
+            mounting: None,
         })
     }
 

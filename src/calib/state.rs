@@ -39,6 +39,10 @@ pub struct CalState {
     /// The attitude filter's gyro bias, °/s (absent in files from before it).
     #[serde(default)]
     pub gyro_bias_dps: Option<[f64; 3]>,
+    /// The sensor-to-body mounting the calibration was learned under (rows);
+    /// a calibration learned in one frame is wrong in another.
+    #[serde(default)]
+    pub mounting: Option<[[f64; 3]; 3]>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

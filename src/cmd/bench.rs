@@ -48,9 +48,15 @@ pub enum What {
 
 pub fn run(a: Args) -> Result<(), String> {
     match a.what {
-        What::FusionInput { scenario, seed, output } => {
+        What::FusionInput {
+            scenario,
+            seed,
+            output,
+        } => {
             let sc = Scenario::by_name(&scenario).ok_or("unknown scenario")?;
-            let truth_cal = sc.true_calibration(1.0).ok_or("scenario without a calibration")?;
+            let truth_cal = sc
+                .true_calibration(1.0)
+                .ok_or("scenario without a calibration")?;
             let mut text = String::from("t_s,gyro_x,gyro_y,gyro_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,mheading,pitch,roll\n");
             for s in headingd::sim::generate(&sc, seed) {
                 let raw = nalgebra::Vector3::new(
@@ -61,20 +67,47 @@ pub fn run(a: Args) -> Result<(), String> {
                 let m = truth_cal.apply(&raw);
                 text.push_str(&format!(
                     "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-                    s.t_s, s.gyro_dps.x, s.gyro_dps.y, s.gyro_dps.z, s.accel_g.x, s.accel_g.y, s.accel_g.z, m.x, m.y, m.z, s.mheading_deg, s.pitch_deg, s.roll_deg
+                    s.t_s,
+                    s.gyro_dps.x,
+                    s.gyro_dps.y,
+                    s.gyro_dps.z,
+                    s.accel_g.x,
+                    s.accel_g.y,
+                    s.accel_g.z,
+                    m.x,
+                    m.y,
+                    m.z,
+                    s.mheading_deg,
+                    s.pitch_deg,
+                    s.roll_deg
                 ));
             }
             std::fs::write(&output, text).map_err(|e| format!("{}: {e}", output.display()))?;
-            eprintln!("wrote {} ({} Hz, {} s)", output.display(), sc.rate_hz, sc.duration_s);
+            eprintln!(
+                "wrote {} ({} Hz, {} s)",
+                output.display(),
+                sc.rate_hz,
+                sc.duration_s
+            );
             Ok(())
         }
         What::Attitude { seeds, svg } => {
             let started = std::time::Instant::now();
             let rows = headingd::accuracy::attitude::run_all(seeds.max(1));
-            print!("{}", headingd::accuracy::attitude::markdown(&rows, seeds.max(1)));
+            print!(
+                "{}",
+                headingd::accuracy::attitude::markdown(&rows, seeds.max(1))
+            );
             if let Some(path) = svg {
                 let sc = Scenario::drive();
-                let st = run_scenario(&Scenario::aniso(), 1001, EstimatorKind::Als, Mode::Tilt, None).state;
+                let st = run_scenario(
+                    &Scenario::aniso(),
+                    1001,
+                    EstimatorKind::Als,
+                    Mode::Tilt,
+                    None,
+                )
+                .state;
                 let tilt = run_scenario(&sc, 1, EstimatorKind::Als, Mode::Tilt, st.as_ref());
                 let ahrs = run_scenario(&sc, 1, EstimatorKind::Als, Mode::Ahrs, st.as_ref());
                 let text = chart(

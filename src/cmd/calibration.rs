@@ -26,6 +26,11 @@ pub enum What {
     /// Delete the saved calibration (stop the daemon first: it saves its own
     /// calibration again when it stops).
     Reset,
+    /// Save two different valid states in turn, as fast as it can, until
+    /// killed (for the crash test: a SIGKILL at any moment must leave one of
+    /// them, never a mix).
+    #[command(hide = true)]
+    SaveLoop,
 }
 
 fn path(a: &Args) -> Result<PathBuf, String> {
@@ -49,6 +54,7 @@ pub fn run(a: Args) -> Result<(), String> {
             print!("{}", describe(&p, &st));
             Ok(())
         }
+        What::SaveLoop => save_loop(&p),
         What::Reset => match std::fs::remove_file(&p) {
             Ok(()) => {
                 println!(
@@ -63,6 +69,35 @@ pub fn run(a: Args) -> Result<(), String> {
             }
             Err(e) => Err(format!("{}: {e}", p.display())),
         },
+    }
+}
+
+fn save_loop(p: &std::path::Path) -> Result<(), String> {
+    use headingd::calib::{Calibrator, CalibratorConfig};
+    use headingd::time::Timestamp;
+    // two states that differ in size and content
+    let states: Vec<_> = [20, 400]
+        .iter()
+        .map(|&n| {
+            let mut c = Calibrator::new(CalibratorConfig::default());
+            for i in 0..n {
+                let a = f64::from(i) * 0.37;
+                let v = nalgebra::Vector3::new(
+                    a.cos() * 300.0,
+                    a.sin() * 280.0,
+                    (a * 0.3).sin() * 250.0,
+                );
+                c.update(&v, None, Timestamp(i64::from(i) * 100_000));
+            }
+            c.snapshot("save-loop", Timestamp(0)).ok_or("no state")
+        })
+        .collect::<Result<_, _>>()?;
+    println!("saving");
+    let _ = std::io::Write::flush(&mut std::io::stdout());
+    loop {
+        for st in &states {
+            statefile::save(p, st).map_err(|e| format!("{}: {e}", p.display()))?;
+        }
     }
 }
 

@@ -151,8 +151,10 @@ pub struct RawHeading {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct RawMagnetometer {
-    /// Local field strength in the unit calibrated values are reported in.
-    pub field_strength: f64,
+    /// Local field strength in the unit calibrated values are reported in;
+    /// absent = the World Magnetic Model's total field in µT when
+    /// `[location]` is set, else 1 (normalised).
+    pub field_strength: Option<f64>,
     /// Counts divided out before fitting; absent = the first sample's magnitude.
     pub scale_counts: Option<f64>,
     /// "als" (staged, bias-compensated; default) or "rls" (the paper's).
@@ -181,7 +183,7 @@ impl Default for RawMagnetometer {
     fn default() -> RawMagnetometer {
         let c = crate::calib::CalibratorConfig::default();
         RawMagnetometer {
-            field_strength: c.field_strength,
+            field_strength: None,
             scale_counts: None,
             estimator: c.estimator,
             noise_counts: None,

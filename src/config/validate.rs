@@ -138,6 +138,10 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             None
         }
     };
+    // The model's field where the vehicle is, today: the calibrated field's
+    // unit (µT) when none is configured, and the dip the disturbance test
+    // expects from the first sample on.
+    let model = location.and_then(|l| crate::geomag::field_at(&l, crate::time::Timestamp::now()));
     let wm = &raw.witmotion;
     let setup = crate::protocol::witmotion::command::Setup {
         rate_hz: wm.set_rate_hz,
@@ -180,7 +184,9 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         );
     }
     let m = &raw.magnetometer;
-    p.positive("magnetometer.field_strength", m.field_strength);
+    if let Some(f) = m.field_strength {
+        p.positive("magnetometer.field_strength", f);
+    }
     if let Some(s) = m.scale_counts {
         p.positive("magnetometer.scale_counts", s);
     }
@@ -223,7 +229,11 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
                 gyro_range_dps: d.gyro_range_dps,
             },
             calibrator: CalibratorConfig {
-                field_strength: m.field_strength,
+                field_strength: m
+                    .field_strength
+                    .or(model.map(|f| f.total_nt / 1000.0))
+                    .unwrap_or(1.0),
+                expected_dip_deg: model.map(|f| f.inclination_deg),
                 scale_counts: m.scale_counts,
                 estimator: m.estimator,
                 als: AlsSettings {
@@ -286,6 +296,36 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
 mod tests {
     use super::super::parse;
     use super::*;
+
+    #[test]
+    fn a_location_gives_the_field_unit_and_the_expected_dip() {
+        let raw = parse("[location]\nlat = 45.75\nlon = 126.63\n", "t.toml").unwrap();
+        let c = validate(&raw).unwrap();
+        // WMM2025 at Harbin: about 55.6 µT, 63.6° down (see README)
+        let f = c.core.calibrator.field_strength;
+        assert!((f - 55.6).abs() < 0.5, "{f}");
+        let dip = c.core.calibrator.expected_dip_deg.unwrap();
+        assert!((dip - 63.6).abs() < 0.5, "{dip}");
+        // a configured strength wins
+        let raw = parse(
+            "[location]\nlat = 45.75\nlon = 126.63\n[magnetometer]\nfield_strength = 557.3\n",
+            "t.toml",
+        )
+        .unwrap();
+        assert_eq!(
+            validate(&raw).unwrap().core.calibrator.field_strength,
+            557.3
+        );
+        // no location: normalised
+        assert_eq!(
+            validate(&RawConfig::default())
+                .unwrap()
+                .core
+                .calibrator
+                .field_strength,
+            1.0
+        );
+    }
 
     #[test]
     fn defaults_are_valid() {
