@@ -22,19 +22,6 @@ fn run_with_state(sc: &Scenario, seed: u64, state: &Path) -> RunResult {
         .expect("scenario run")
 }
 
-fn no_bad_n(r: &RunResult, what: &str) {
-    let bad: Vec<_> = r
-        .att
-        .iter()
-        .filter(|p| p.mag_st == "N" && p.error.is_none_or(|e| e.abs() > 2.0))
-        .map(|p| (p.t_s, p.error))
-        .collect();
-    assert!(
-        bad.is_empty(),
-        "{what}: samples flagged N with error > 2 deg: {bad:?}"
-    );
-}
-
 #[test]
 fn paper_scenario_beats_the_paper() {
     let sc = Scenario::paper();
@@ -46,7 +33,7 @@ fn paper_scenario_beats_the_paper() {
     // under 1.5° in every 10 s window after t = 40 s
     let after40 = stats_after(&track, 40.0, 180.0);
     assert!(after40.max <= 1.5, "max after 40 s {:.3}", after40.max);
-    no_bad_n(&r, "paper");
+    common::assert_no_bad_n(&r, "paper");
     let cal = r.cal.last().unwrap();
     assert_eq!(cal["estimator"], "als");
     assert_eq!(
@@ -66,7 +53,7 @@ fn anisotropic_iron_on_the_papers_motion() {
     assert!(last.max <= 2.0, "last 40 s max {:.3}", last.max);
     let after80 = stats_after(&track, 80.0, 180.0);
     assert!(after80.max <= 2.5, "max after 80 s {:.3}", after80.max);
-    no_bad_n(&r, "aniso");
+    common::assert_no_bad_n(&r, "aniso");
     assert_eq!(r.cal.last().unwrap()["stage"], "full");
 }
 
@@ -80,7 +67,7 @@ fn no_sample_flagged_n_is_off_by_more_than_2_degrees_anywhere() {
     ] {
         let r = common::run(&sc, seed, 0.0);
         common::assert_complete(&r);
-        no_bad_n(&r, sc.name);
+        common::assert_no_bad_n(&r, sc.name);
     }
 }
 
@@ -152,7 +139,7 @@ fn calibration_survives_a_restart_and_holds_through_yaw_only_driving() {
     let whole = stats_after(&second.track(), 0.0, 180.0);
     assert!(whole.rms <= 0.6, "yaw drive RMS {:.3}", whole.rms);
     assert!(whole.max <= 2.0, "yaw drive max {:.3}", whole.max);
-    no_bad_n(&second, "yaw after restore");
+    common::assert_no_bad_n(&second, "yaw after restore");
     let first_learned = first.cal.last().unwrap()["learned"].as_u64().unwrap();
     let second_learned = second.cal.last().unwrap()["learned"].as_u64().unwrap();
     assert!(

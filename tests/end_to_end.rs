@@ -67,19 +67,7 @@ fn no_sample_flagged_n_is_off_by_more_than_2_degrees() {
     for sc in [Scenario::paper(), Scenario::tumble()] {
         let r = common::run(&sc, 2, 0.0);
         common::assert_complete(&r);
-        let bad: Vec<_> = r
-            .att
-            .iter()
-            .filter(|p| p.mag_st == "N" && p.error.is_none_or(|e| e.abs() > 2.0))
-            .map(|p| (p.t_s, p.error))
-            .collect();
-        assert!(
-            bad.is_empty(),
-            "{}: {} N with error > 2 deg, the first: {:?}",
-            sc.name,
-            bad.len(),
-            &bad[..bad.len().min(5)]
-        );
+        common::assert_no_bad_n(&r, sc.name);
         // the tumble covers the sphere, so the state must get there
         if sc.name == "tumble" {
             assert!(

@@ -532,3 +532,15 @@ pub fn judge_rls(cfg: &CalibratorConfig, q: &Quality) -> bool {
 
 #[cfg(test)]
 mod tests;
+
+/// Deterministic points spread evenly over the unit sphere (golden-angle
+/// spiral), for tests.
+#[cfg(test)]
+pub(crate) fn spiral(n: usize) -> impl Iterator<Item = Vector3<f64>> {
+    (0..n).map(move |i| {
+        let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+        let r = (1.0 - z * z).sqrt();
+        let phi = i as f64 * 2.399_963_229_728_653;
+        Vector3::new(r * phi.cos(), r * phi.sin(), z)
+    })
+}

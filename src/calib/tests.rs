@@ -1,16 +1,7 @@
 use super::batch::BatchLs;
 use super::*;
+use crate::calib::spiral;
 use nalgebra::Matrix3;
-
-/// Deterministic points spread over a sphere (golden-angle spiral).
-fn spiral(n: usize) -> impl Iterator<Item = Vector3<f64>> {
-    (0..n).map(move |i| {
-        let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
-        let r = (1.0 - z * z).sqrt();
-        let phi = i as f64 * 2.399_963_229_728_653;
-        Vector3::new(r * phi.cos(), r * phi.sin(), z)
-    })
-}
 
 fn distorted(m_inv: &Matrix3<f64>, h0: &Vector3<f64>, field: f64, n: usize) -> Vec<Vector3<f64>> {
     spiral(n).map(|u| m_inv * (u * field) + h0).collect()

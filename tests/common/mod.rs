@@ -39,3 +39,20 @@ pub fn assert_complete(r: &RunResult) {
         assert_eq!(p.index, i, "ATT out of order or duplicated at {i}");
     }
 }
+
+/// Asserts that no sample flagged "N" is off by more than 2° (or has no
+/// heading at all), naming the first few that are.
+pub fn assert_no_bad_n(r: &RunResult, what: &str) {
+    let bad: Vec<_> = r
+        .att
+        .iter()
+        .filter(|p| p.mag_st == "N" && p.error.is_none_or(|e| e.abs() > 2.0))
+        .map(|p| (p.t_s, p.error))
+        .collect();
+    assert!(
+        bad.is_empty(),
+        "{what}: {} samples flagged N with error > 2 deg, the first: {:?}",
+        bad.len(),
+        &bad[..bad.len().min(5)]
+    );
+}

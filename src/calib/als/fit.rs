@@ -184,16 +184,8 @@ pub fn allowed_stage(map: &Fit, prior: &Prior, current: Option<Stage>) -> Stage 
 mod tests {
     use super::super::moments::Moments;
     use super::*;
+    use crate::calib::spiral;
     use nalgebra::{Matrix3, Vector3};
-
-    fn spiral(n: usize) -> impl Iterator<Item = Vector3<f64>> {
-        (0..n).map(move |i| {
-            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
-            let r = (1.0 - z * z).sqrt();
-            let phi = i as f64 * 2.399_963_229_728_653;
-            Vector3::new(r * phi.cos(), r * phi.sin(), z)
-        })
-    }
 
     fn fit_of(mo: &Moments, var: f64, stage: Stage) -> Fit {
         let psi = mo.psi(&[0.0; 3]);
