@@ -91,3 +91,20 @@ pub fn write_cycles(link: &mut headingd::sim::link::PtyLink, cycles: &[(f64, Vec
         headingd::sim::link::write_all_patiently(link.master(), b, &stop).unwrap();
     }
 }
+
+/// Asserts that no sample flagged "N" is off by more than 2° (or has no
+/// heading at all), naming the first few that are.
+pub fn assert_no_bad_n(r: &RunResult, what: &str) {
+    let bad: Vec<_> = r
+        .att
+        .iter()
+        .filter(|p| p.mag_st == "N" && p.error.is_none_or(|e| e.abs() > 2.0))
+        .map(|p| (p.t_s, p.error))
+        .collect();
+    assert!(
+        bad.is_empty(),
+        "{what}: {} samples flagged N with error > 2 deg, the first: {:?}",
+        bad.len(),
+        &bad[..bad.len().min(5)]
+    );
+}
