@@ -266,28 +266,48 @@ impl Ahrs {
         let w = w_m - self.bias;
         self.q *= UnitQuaternion::from_scaled_axis(w * dt);
         let r = self.q.to_rotation_matrix().into_inner();
+        let car = self.car();
         let phi_a = (-dt / self.cfg.accel_tau_s).exp();
-        let mut phi = Mat8::identity();
-        phi.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-r * dt));
-        let mut q = Mat8::zeros();
+        // Φ = I except Φ[θ,b] = -R dt and, for a car, Φ[v,a] = dt and
+        // Φ[a,a] = e^(-dt/τ): Φ P Φᵀ applied by blocks, not as 8×8 products
+        let rdt = r * dt;
+        let mut a = self.p;
+        {
+            let pb = self.p.fixed_rows::<3>(3).into_owned();
+            let mut top = a.fixed_rows_mut::<3>(0);
+            top -= rdt * pb;
+        }
+        if car {
+            for c in 0..8 {
+                a[(6, c)] += dt * self.p[(7, c)];
+                a[(7, c)] *= phi_a;
+            }
+        }
+        let mut p = a;
+        {
+            let ab = a.fixed_columns::<3>(3).into_owned();
+            let mut left = p.fixed_columns_mut::<3>(0);
+            left -= ab * rdt.transpose();
+        }
+        if car {
+            for row in 0..8 {
+                p[(row, 6)] += dt * a[(row, 7)];
+                p[(row, 7)] *= phi_a;
+            }
+        }
         let sg = self.cfg.gyro_noise_dps.to_radians() * dt;
         let sb = self.cfg.gyro_bias_walk_dps.to_radians();
         for i in 0..3 {
-            q[(i, i)] = sg * sg;
-            q[(3 + i, 3 + i)] = sb * sb * dt;
+            p[(i, i)] += sg * sg;
+            p[(3 + i, 3 + i)] += sb * sb * dt;
         }
-        if self.car() {
+        if car {
             self.v = (self.v + self.a * dt).max(0.0);
             self.a *= phi_a;
-            phi[(6, 7)] = dt;
-            phi[(7, 7)] = phi_a;
-            q[(6, 6)] = 0.01 * dt;
-            q[(7, 7)] = self.cfg.accel_sd_ms2.powi(2) * (1.0 - phi_a * phi_a);
-        } else {
-            q[(6, 6)] = 0.0;
-            q[(7, 7)] = 0.0;
+            p[(6, 6)] += 0.01 * dt;
+            p[(7, 7)] += self.cfg.accel_sd_ms2.powi(2) * (1.0 - phi_a * phi_a);
         }
-        self.p = phi * self.p * phi.transpose() + q;
+        self.p = p;
     }
 
     /// Still: over 0.2 s smoothing (vibration averages out, a bump does
@@ -380,9 +400,8 @@ impl Ahrs {
         let Some(si) = s.try_inverse() else { return };
         let k = self.p * h.transpose() * si;
         let dx = k * nu;
-        let i_kh = Mat8::identity() - k * h;
-        let r_used = s - h * self.p * h.transpose();
-        self.p = i_kh * self.p * i_kh.transpose() + k * r_used * k.transpose();
+        // the gain is optimal for the noise used: P - K S Kᵀ, O(n²)
+        self.p -= k * s * k.transpose();
         self.apply(&dx);
     }
 
@@ -474,8 +493,7 @@ impl Ahrs {
         k[3] = kb.x;
         k[4] = kb.y;
         k[5] = kb.z;
-        let i_kh = Mat8::identity() - k * h.transpose();
-        self.p = i_kh * self.p * i_kh.transpose() + k * k.transpose() * r;
+        self.joseph(&k, &ph, s);
         self.apply(&(k * nu));
     }
 
@@ -486,9 +504,16 @@ impl Ahrs {
             return;
         }
         let k = ph / s;
-        let i_kh = Mat8::identity() - k * h.transpose();
-        self.p = i_kh * self.p * i_kh.transpose() + k * k.transpose() * r;
+        self.joseph(&k, &ph, s);
         self.apply(&(k * nu));
+    }
+
+    /// `P ← (I - k hᵀ) P (I - k hᵀ)ᵀ + k r kᵀ` for a scalar measurement,
+    /// valid for any gain `k`, expanded to O(n²): with `ph = P h` and
+    /// `s = hᵀ P h + r` it is `P - k phᵀ - ph kᵀ + s k kᵀ`.
+    fn joseph(&mut self, k: &Vec8, ph: &Vec8, s: f64) {
+        let kp = k * ph.transpose();
+        self.p += k * k.transpose() * s - kp - kp.transpose();
     }
 
     fn apply(&mut self, dx: &Vec8) {

@@ -180,6 +180,9 @@ pub struct Calibrator {
     current: Option<Calibration>,
     coverage: Coverage,
     coverage_fraction: f64,
+    /// Remembered points when coverage was last judged, and ticks since.
+    coverage_points: usize,
+    coverage_ticks: u32,
     /// Exponentially weighted mean of (|B|/field - 1)².
     misfit_sq: Option<f64>,
     /// One calibration per second of sample time, oldest first.
@@ -224,6 +227,8 @@ impl Calibrator {
             current: None,
             coverage: Coverage::default(),
             coverage_fraction: 0.0,
+            coverage_points: 0,
+            coverage_ticks: 0,
             misfit_sq: None,
             history: VecDeque::new(),
             change_deg: None,
@@ -386,7 +391,15 @@ impl Calibrator {
         } else {
             None
         };
-        self.coverage_fraction = self.coverage.fraction(|h| cur.apply(&(h * scale)));
+        // Walking every remembered point costs more than the rest of a
+        // tick: redo it when the memory grew, else every tenth tick (the
+        // calibration it is judged with moves slowly by then).
+        self.coverage_ticks += 1;
+        if self.coverage.points() != self.coverage_points || self.coverage_ticks >= 10 {
+            self.coverage_points = self.coverage.points();
+            self.coverage_ticks = 0;
+            self.coverage_fraction = self.coverage.fraction(|h| cur.apply(&(h * scale)));
+        }
         self.trusted = match self.engine {
             Engine::Rls(_) => judge_rls(&self.cfg, &self.quality()),
             Engine::Als(_) => self
