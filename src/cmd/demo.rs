@@ -127,7 +127,9 @@ fn summary(sc: &Scenario, seed: u64, r: &RunResult) {
     ];
     let last40 = sc.duration_s - 40.0;
     println!();
-    println!("Heading error, degrees (max, RMS)       paper's RLS (same samples)   headingd als (as served)");
+    println!(
+        "Heading error, degrees (max, RMS)       paper's RLS (same samples)   headingd, as served"
+    );
     let line = |label: &str, f: &dyn Fn(&Column) -> ErrorStats| {
         println!(
             "  {label:<38} {:>24}   {:>24}",
