@@ -15,6 +15,7 @@ pub mod counters;
 pub mod crc16;
 pub mod detect;
 pub mod hipnuc;
+pub mod scan;
 pub mod source;
 pub mod vectornav;
 pub mod witmotion;

@@ -8,6 +8,7 @@
 //! `HEADER_LEN + MAX_PAYLOAD` bytes stay buffered.
 
 use super::{crc, HEADER_LEN, MAX_PAYLOAD, SYNC};
+use crate::protocol::scan::ScanBuffer;
 use crate::protocol::DecodeCounters;
 
 /// One checked frame's payload, and how many stream bytes the frame took.
@@ -19,8 +20,7 @@ pub struct Frame {
 
 #[derive(Debug, Default)]
 pub struct Decoder {
-    buf: Vec<u8>,
-    pos: usize,
+    buf: ScanBuffer,
     counters: DecodeCounters,
 }
 
@@ -30,11 +30,7 @@ impl Decoder {
     }
 
     pub fn push(&mut self, bytes: &[u8]) {
-        if self.pos > 0 && self.pos >= self.buf.len() / 2 {
-            self.buf.drain(..self.pos);
-            self.pos = 0;
-        }
-        self.buf.extend_from_slice(bytes);
+        self.buf.push(bytes);
     }
 
     /// Counts bytes a caller dropped after framing (unknown payloads).
@@ -44,26 +40,18 @@ impl Decoder {
 
     pub fn next_frame(&mut self) -> Option<Frame> {
         loop {
-            let rest = &self.buf[self.pos..];
-            match rest.iter().position(|&b| b == SYNC[0]) {
-                Some(0) => {}
-                Some(n) => {
-                    self.counters.bad_header += n as u64;
-                    self.pos += n;
-                }
-                None => {
-                    self.counters.bad_header += rest.len() as u64;
-                    self.pos = self.buf.len();
-                    return None;
-                }
+            let (skipped, found) = self.buf.skip_to(SYNC[0]);
+            self.counters.bad_header += skipped as u64;
+            if !found {
+                return None;
             }
-            let rest = &self.buf[self.pos..];
+            let rest = self.buf.rest();
             if rest.len() < 2 {
                 return None;
             }
             if rest[1] != SYNC[1] {
                 self.counters.bad_header += 1;
-                self.pos += 1;
+                self.buf.advance(1);
                 continue;
             }
             if rest.len() < 4 {
@@ -72,7 +60,7 @@ impl Decoder {
             let len = usize::from(u16::from_le_bytes([rest[2], rest[3]]));
             if len > MAX_PAYLOAD {
                 self.counters.bad_length += 1;
-                self.pos += 1;
+                self.buf.advance(1);
                 continue;
             }
             if rest.len() < HEADER_LEN + len {
@@ -82,14 +70,14 @@ impl Decoder {
             let payload = &rest[HEADER_LEN..HEADER_LEN + len];
             if crc(&rest[..4], payload) != want {
                 self.counters.bad_checksum += 1;
-                self.pos += 1;
+                self.buf.advance(1);
                 continue;
             }
             let f = Frame {
                 payload: payload.to_vec(),
                 len: HEADER_LEN + len,
             };
-            self.pos += f.len;
+            self.buf.advance(f.len);
             self.counters.frames += 1;
             return Some(f);
         }
@@ -100,7 +88,7 @@ impl Decoder {
     }
 
     pub fn buffered(&self) -> usize {
-        self.buf.len() - self.pos
+        self.buf.buffered()
     }
 }
 

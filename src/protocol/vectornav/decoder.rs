@@ -9,6 +9,7 @@
 //! [`MAX_LINE`] bytes stay buffered.
 
 use super::{crc_checksum, xor_checksum, MAX_LINE, START};
+use crate::protocol::scan::ScanBuffer;
 use crate::protocol::DecodeCounters;
 
 /// One checked line: the bytes between `$` and `*`, and how many bytes of
@@ -21,8 +22,7 @@ pub struct Line {
 
 #[derive(Debug, Default)]
 pub struct Decoder {
-    buf: Vec<u8>,
-    pos: usize,
+    buf: ScanBuffer,
     counters: DecodeCounters,
 }
 
@@ -50,11 +50,7 @@ impl Decoder {
 
     /// Appends bytes read from the port.
     pub fn push(&mut self, bytes: &[u8]) {
-        if self.pos > 0 && self.pos >= self.buf.len() / 2 {
-            self.buf.drain(..self.pos);
-            self.pos = 0;
-        }
-        self.buf.extend_from_slice(bytes);
+        self.buf.push(bytes);
     }
 
     /// Counts bytes a caller dropped after framing (unknown or malformed lines).
@@ -65,20 +61,12 @@ impl Decoder {
     /// The next checked line, or `None` when more bytes are needed.
     pub fn next_line(&mut self) -> Option<Line> {
         loop {
-            let rest = &self.buf[self.pos..];
-            match rest.iter().position(|&b| b == START) {
-                Some(0) => {}
-                Some(n) => {
-                    self.counters.bad_header += n as u64;
-                    self.pos += n;
-                }
-                None => {
-                    self.counters.bad_header += rest.len() as u64;
-                    self.pos = self.buf.len();
-                    return None;
-                }
+            let (skipped, found) = self.buf.skip_to(START);
+            self.counters.bad_header += skipped as u64;
+            if !found {
+                return None;
             }
-            let rest = &self.buf[self.pos..];
+            let rest = self.buf.rest();
             // The checked bytes end at '*'; anything else that is not
             // printable, or a new '$', means this line is broken.
             let stop = rest[1..]
@@ -87,13 +75,13 @@ impl Decoder {
             let star = match stop {
                 None if rest.len() >= MAX_LINE => {
                     self.counters.bad_length += 1;
-                    self.pos += 1;
+                    self.buf.advance(1);
                     continue;
                 }
                 None => return None,
                 Some(i) if rest[1 + i] != b'*' => {
                     self.counters.malformed += 1;
-                    self.pos += 1;
+                    self.buf.advance(1);
                     continue;
                 }
                 Some(i) => 1 + i,
@@ -106,7 +94,7 @@ impl Decoder {
             let Some(k) = term else {
                 if after.len() > MAX_CHECK {
                     self.counters.bad_checksum += 1;
-                    self.pos += 1;
+                    self.buf.advance(1);
                     continue;
                 }
                 return None;
@@ -114,7 +102,7 @@ impl Decoder {
             let body = &rest[1..star];
             if !check_matches(body, &after[..k]) {
                 self.counters.bad_checksum += 1;
-                self.pos += 1;
+                self.buf.advance(1);
                 continue;
             }
             let mut end = star + 1 + k + 1;
@@ -129,7 +117,7 @@ impl Decoder {
                 body: body.to_vec(),
                 len: end,
             };
-            self.pos += end;
+            self.buf.advance(end);
             self.counters.frames += 1;
             return Some(line);
         }
@@ -141,7 +129,7 @@ impl Decoder {
 
     /// Bytes held waiting for the rest of a line.
     pub fn buffered(&self) -> usize {
-        self.buf.len() - self.pos
+        self.buf.buffered()
     }
 }
 

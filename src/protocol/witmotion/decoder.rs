@@ -8,6 +8,7 @@
 //! [`FRAME_LEN`] bytes stay buffered: memory is bounded by the largest push.
 
 use super::{checksum, is_known_type, FRAME_LEN, HEADER};
+use crate::protocol::scan::ScanBuffer;
 
 /// One checked frame: its type byte and its eight payload bytes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -27,8 +28,7 @@ pub use crate::protocol::DecodeCounters;
 
 #[derive(Debug, Default)]
 pub struct Decoder {
-    buf: Vec<u8>,
-    pos: usize,
+    buf: ScanBuffer,
     counters: DecodeCounters,
 }
 
@@ -39,34 +39,22 @@ impl Decoder {
 
     /// Appends bytes read from the port.
     pub fn push(&mut self, bytes: &[u8]) {
-        if self.pos > 0 && self.pos >= self.buf.len() / 2 {
-            self.buf.drain(..self.pos);
-            self.pos = 0;
-        }
-        self.buf.extend_from_slice(bytes);
+        self.buf.push(bytes);
     }
 
     /// The next checked frame, or `None` when more bytes are needed.
     pub fn next_frame(&mut self) -> Option<Frame> {
         loop {
-            let rest = &self.buf[self.pos..];
             // Skip to the next possible header in one step.
-            match rest.iter().position(|&b| b == HEADER) {
-                Some(0) => {}
-                Some(n) => {
-                    self.counters.bad_header += n as u64;
-                    self.pos += n;
-                }
-                None => {
-                    self.counters.bad_header += rest.len() as u64;
-                    self.pos = self.buf.len();
-                    return None;
-                }
+            let (skipped, found) = self.buf.skip_to(HEADER);
+            self.counters.bad_header += skipped as u64;
+            if !found {
+                return None;
             }
-            let rest = &self.buf[self.pos..];
+            let rest = self.buf.rest();
             if rest.len() >= 2 && !is_known_type(rest[1]) {
                 self.counters.unknown_type += 1;
-                self.pos += 1;
+                self.buf.advance(1);
                 continue;
             }
             if rest.len() < FRAME_LEN {
@@ -74,7 +62,7 @@ impl Decoder {
             }
             if checksum(&rest[..FRAME_LEN - 1]) != rest[FRAME_LEN - 1] {
                 self.counters.bad_checksum += 1;
-                self.pos += 1;
+                self.buf.advance(1);
                 continue;
             }
             let mut payload = [0u8; 8];
@@ -83,7 +71,7 @@ impl Decoder {
                 kind: rest[1],
                 payload,
             };
-            self.pos += FRAME_LEN;
+            self.buf.advance(FRAME_LEN);
             self.counters.frames += 1;
             return Some(frame);
         }
@@ -95,7 +83,7 @@ impl Decoder {
 
     /// Bytes held waiting for the rest of a frame.
     pub fn buffered(&self) -> usize {
-        self.buf.len() - self.pos
+        self.buf.buffered()
     }
 }
 
