@@ -114,6 +114,8 @@ pub struct Ahrs {
     heading_var: f64,
     /// How long the magnetometer has disagreed beyond the gate, s.
     disagree_s: f64,
+    /// Whether the car model applies to the current sample.
+    car_now: bool,
     /// The calibration was trusted at the last heading update (a first
     /// trusted heading that disagrees is taken at once).
     was_trusted: bool,
@@ -149,6 +151,7 @@ impl Ahrs {
             accel_var: (cfg.accel_noise_g * G).powi(2),
             heading_var: cfg.heading_noise_deg.to_radians().powi(2),
             disagree_s: 0.0,
+            car_now: cfg.vehicle == Vehicle::Car,
             was_trusted: false,
         }
     }
@@ -214,6 +217,7 @@ impl Ahrs {
             return None;
         }
         let first = !self.started;
+        self.car_now = self.judge_car();
         if first && !self.start(inp.accel_g, inp.mag) {
             return None;
         }
@@ -253,8 +257,13 @@ impl Ahrs {
 
     /// The car model applies: configured, and the body is the right way up
     /// (within 30° of level). Tilted further, whatever it is doing, it is
-    /// not driving, and lateral force is not speed × yaw rate.
+    /// not driving, and lateral force is not speed × yaw rate. Judged once
+    /// a sample (see `update`), not in every step that asks.
     fn car(&self) -> bool {
+        self.car_now
+    }
+
+    fn judge_car(&self) -> bool {
         if self.cfg.vehicle != Vehicle::Car {
             return false;
         }

@@ -14,11 +14,7 @@ use std::time::{Duration, Instant};
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// The daemon's socket.
-    #[arg(
-        long,
-        value_name = "PATH",
-        default_value = "/run/headingd/headingd.sock"
-    )]
+    #[arg(long, value_name = "PATH", default_value = headingd::config::DEFAULT_SOCKET)]
     pub socket: PathBuf,
     /// Longest time to listen for records, seconds.
     #[arg(long, value_name = "S", default_value_t = 3.0)]

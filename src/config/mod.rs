@@ -16,6 +16,10 @@ use std::path::{Path, PathBuf};
 
 pub const DEFAULT_PATH: &str = "/etc/headingd/headingd.toml";
 
+/// The socket when `output.socket` is not set (systemd's RuntimeDirectory);
+/// `run`, `watch` and `status` all default to it.
+pub const DEFAULT_SOCKET: &str = "/run/headingd/headingd.sock";
+
 /// The validated configuration.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Config {

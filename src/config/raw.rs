@@ -141,7 +141,7 @@ pub struct RawOutput {
 impl Default for RawOutput {
     fn default() -> RawOutput {
         RawOutput {
-            socket: PathBuf::from("/run/headingd/headingd.sock"),
+            socket: PathBuf::from(super::DEFAULT_SOCKET),
             client_queue: 1024,
             client_timeout_s: 5.0,
             max_clients: 64,

@@ -55,6 +55,22 @@ impl ScanBuffer {
     }
 }
 
+/// The test every decoder owes: the same stream, pushed whole and in
+/// pieces of every size from one byte up, gives the same items and drops
+/// nothing. `decode(bytes, chunk)` runs a fresh decoder over `bytes`.
+#[cfg(test)]
+pub(crate) fn assert_same_at_every_chunk_size<T: PartialEq + std::fmt::Debug>(
+    stream: &[u8],
+    decode: impl Fn(&[u8], usize) -> (Vec<T>, super::DecodeCounters),
+) {
+    let (whole, _) = decode(stream, stream.len());
+    for chunk in 1..=stream.len() {
+        let (items, c) = decode(stream, chunk);
+        assert_eq!(items, whole, "chunk size {chunk}");
+        assert_eq!(c.dropped_bytes(), 0, "chunk size {chunk}");
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -48,12 +48,9 @@ impl Default for AlsSettings {
 pub struct Solution {
     pub stage: Stage,
     pub calibration: Calibration,
-    /// Predicted heading error from the calibration alone, degrees (1σ).
+    /// Predicted heading error from the calibration alone, degrees (1σ):
+    /// the posterior's spread and the stage's misfit combined.
     pub sigma_deg: f64,
-    pub sigma_cov_deg: f64,
-    pub sigma_model_deg: f64,
-    /// Relative radial misfit the model cannot explain.
-    pub model_misfit: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -149,9 +146,6 @@ impl StagedAls {
             stage,
             calibration,
             sigma_deg: sigma_cov_deg.hypot(sigma_model_deg),
-            sigma_cov_deg,
-            sigma_model_deg,
-            model_misfit: f.model_misfit,
         })
     }
 

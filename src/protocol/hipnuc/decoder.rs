@@ -139,13 +139,7 @@ mod tests {
 
     #[test]
     fn every_chunk_size_gives_the_same_frames() {
-        let s = stream();
-        let (whole, _) = decode_in_chunks(&s, s.len());
-        for chunk in 1..=s.len() {
-            let (frames, c) = decode_in_chunks(&s, chunk);
-            assert_eq!(frames, whole, "chunk size {chunk}");
-            assert_eq!(c.dropped_bytes(), 0);
-        }
+        crate::protocol::scan::assert_same_at_every_chunk_size(&stream(), decode_in_chunks);
     }
 
     #[test]
