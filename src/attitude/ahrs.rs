@@ -217,10 +217,10 @@ impl Ahrs {
             return None;
         }
         let first = !self.started;
-        self.car_now = self.judge_car();
         if first && !self.start(inp.accel_g, inp.mag) {
             return None;
         }
+        self.car_now = self.judge_car();
         // the first sample is where the attitude starts: nothing to propagate
         let dt = if first { 0.0 } else { inp.dt_s.clamp(0.0, 1.0) };
         let w_m = inp.gyro_dps.map(f64::to_radians);
