@@ -3,11 +3,11 @@
 //! `cargo bench --bench decoder`.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use headingd::pipeline::{CoreConfig, Pipeline};
-use headingd::protocol::witmotion::Decoder;
-use headingd::scenario_run::encode_cycles;
-use headingd::sim::{generate, Scenario};
-use headingd::time::Timestamp;
+use headingd::harness::encode_cycles;
+use headingd_core::pipeline::{CoreConfig, Pipeline};
+use headingd_core::protocol::witmotion::Decoder;
+use headingd_core::time::Timestamp;
+use headingd_lab::sim::{generate, Scenario};
 use std::hint::black_box;
 
 fn stream(garbage_every: usize) -> (Vec<u8>, usize) {

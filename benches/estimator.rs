@@ -3,10 +3,10 @@
 //! paper's bare recursion. `cargo bench --bench estimator`.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use headingd::calib::rls::{PaperRls, RlsSettings};
-use headingd::calib::{Calibrator, CalibratorConfig, EstimatorKind};
-use headingd::sim::rng::Rng;
-use headingd::time::Timestamp;
+use headingd_core::calib::rls::{PaperRls, RlsSettings};
+use headingd_core::calib::{Calibrator, CalibratorConfig, EstimatorKind};
+use headingd_core::rng::Rng;
+use headingd_core::time::Timestamp;
 use nalgebra::Vector3;
 use std::hint::black_box;
 

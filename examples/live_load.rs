@@ -10,10 +10,10 @@
 //! cargo run --release --example live_load -- --absent 60     # CPU while the device is missing
 //! ```
 
-use headingd::protocol::witmotion::{encoder, Scales};
-use headingd::sim::link::{write_all_patiently, PtyLink};
-use headingd::sim::{generate, stream, Scenario};
-use headingd::time::Timestamp;
+use headingd_core::protocol::witmotion::{encoder, Scales};
+use headingd_core::time::Timestamp;
+use headingd_lab::sim::link::{write_all_patiently, PtyLink};
+use headingd_lab::sim::{generate, stream, Scenario};
 use std::collections::HashMap;
 use std::io::{BufRead, BufReader};
 use std::path::PathBuf;
@@ -122,7 +122,7 @@ fn pct(v: &mut [f64], p: f64) -> f64 {
 
 fn main() {
     let a = args();
-    let dir = headingd::scenario_run::TempDir::new("live-load").unwrap();
+    let dir = headingd::harness::TempDir::new("live-load").unwrap();
     if let Some(secs) = a.absent {
         let mut child = spawn(&dir.0, &dir.0.join("missing"), 10.0);
         let (c0, t0) = (cpu_s(child.id()), Instant::now());

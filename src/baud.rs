@@ -11,17 +11,13 @@
 //! the decision is the pure decoder's.
 
 use crate::config::Config;
-use crate::protocol::detect::CONFIRM_FRAMES;
-use crate::protocol::ModuleDecoder;
-use crate::time::Timestamp;
+use headingd_core::protocol::detect::CONFIRM_FRAMES;
+use headingd_core::protocol::ModuleDecoder;
+use headingd_core::time::Timestamp;
 use std::io::Read;
 use std::time::{Duration, Instant};
 
-/// The rates tried, most likely first: the datasheet default, then the
-/// rate many USB-enclosed units ship at, then the rest.
-pub const CANDIDATES: [u32; 8] = [
-    9600, 115_200, 19_200, 38_400, 57_600, 230_400, 460_800, 921_600,
-];
+pub use crate::config::BAUD_CANDIDATES as CANDIDATES;
 
 /// How long each rate is listened to. At 9600 baud a 10 Hz WitMotion cycle
 /// is 55 bytes (57 ms on the wire), so three frames take well under this.

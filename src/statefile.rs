@@ -9,7 +9,7 @@
 //! `<file>.bad-<unix seconds>` (kept for a person to look at), and is also a
 //! fresh start. Nothing here panics.
 
-use crate::calib::state::{CalState, FORMAT};
+use headingd_core::calib::state::{CalState, FORMAT};
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
@@ -197,8 +197,8 @@ impl Saver {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::calib::{Calibrator, CalibratorConfig};
-    use crate::time::Timestamp;
+    use headingd_core::calib::{Calibrator, CalibratorConfig};
+    use headingd_core::time::Timestamp;
     use nalgebra::Vector3;
 
     fn some_state() -> CalState {

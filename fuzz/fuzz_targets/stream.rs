@@ -9,9 +9,9 @@
 //! cut the stream. Run: see README, "Fuzzing".
 #![no_main]
 
-use headingd::pipeline::{CoreConfig, Pipeline};
-use headingd::protocol::witmotion::{Decoder, FRAME_LEN};
-use headingd::time::Timestamp;
+use headingd_core::pipeline::{CoreConfig, Pipeline};
+use headingd_core::protocol::witmotion::{Decoder, FRAME_LEN};
+use headingd_core::time::Timestamp;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {

@@ -1,7 +1,7 @@
 //! The capture header: a magic line, `key: value` lines, a blank line.
 //! Unknown keys are kept (and ignored) so later versions can add some.
 
-use crate::time::Timestamp;
+use headingd_core::time::Timestamp;
 
 pub const MAGIC: &str = "# headingd capture 1\n";
 /// Longest header read back; anything longer is not one of ours.

@@ -11,7 +11,7 @@
 //! logged once and capture stops, and reading the sensor never does.
 
 use super::{CaptureConfig, Header};
-use crate::time::Timestamp;
+use headingd_core::time::Timestamp;
 use std::fs::File;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
@@ -82,7 +82,7 @@ impl Recorder {
     /// The port was (re)opened: the following bytes go to a new file.
     pub fn opened(&mut self, baud: Option<u32>) {
         self.header.baud = baud;
-        self.header.start = Some(Timestamp::now());
+        self.header.start = Some(crate::clock::now());
         let h = self.header.clone();
         self.send(Msg::Open(h), 0);
     }
@@ -180,7 +180,7 @@ fn write_bytes(
                 }
                 None => header.clone(),
             };
-            h.start = Some(Timestamp::now());
+            h.start = Some(crate::clock::now());
             *cur = Some(new_file(cfg, h, seq, stats)?);
             continue;
         }

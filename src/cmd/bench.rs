@@ -1,11 +1,11 @@
 //! `headingd bench accuracy`: the estimators against the simulator's truth,
 //! as one table (Markdown) and an SVG chart of the paper scenario.
 
-use headingd::accuracy::svg::{chart, Series};
-use headingd::accuracy::{run_scenario, table};
-use headingd::attitude::Mode;
-use headingd::calib::EstimatorKind;
-use headingd::sim::Scenario;
+use headingd_core::attitude::Mode;
+use headingd_core::calib::EstimatorKind;
+use headingd_lab::accuracy::svg::{chart, Series};
+use headingd_lab::accuracy::{run_scenario, table};
+use headingd_lab::sim::Scenario;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -28,7 +28,7 @@ pub enum What {
     /// Write a scenario's samples, with the magnetometer calibrated by the
     /// *true* calibration, as CSV for an outside filter (bench/fusion_reference.py).
     FusionInput {
-        #[arg(long, default_value = "drive", value_parser = clap::builder::PossibleValuesParser::new(headingd::sim::scenario::NAMES))]
+        #[arg(long, default_value = "drive", value_parser = clap::builder::PossibleValuesParser::new(headingd_lab::sim::scenario::NAMES))]
         scenario: String,
         #[arg(long, default_value_t = 1)]
         seed: u64,
@@ -58,7 +58,7 @@ pub fn run(a: Args) -> Result<(), String> {
                 .true_calibration(1.0)
                 .ok_or("scenario without a calibration")?;
             let mut text = String::from("t_s,gyro_x,gyro_y,gyro_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,mheading,pitch,roll\n");
-            for s in headingd::sim::generate(&sc, seed) {
+            for s in headingd_lab::sim::generate(&sc, seed) {
                 let raw = nalgebra::Vector3::new(
                     f64::from(s.mag_counts[0]),
                     f64::from(s.mag_counts[1]),
@@ -93,10 +93,10 @@ pub fn run(a: Args) -> Result<(), String> {
         }
         What::Attitude { seeds, svg } => {
             let started = std::time::Instant::now();
-            let rows = headingd::accuracy::attitude::run_all(seeds.max(1));
+            let rows = headingd_lab::accuracy::attitude::run_all(seeds.max(1));
             print!(
                 "{}",
-                headingd::accuracy::attitude::markdown(&rows, seeds.max(1))
+                headingd_lab::accuracy::attitude::markdown(&rows, seeds.max(1))
             );
             if let Some(path) = svg {
                 let sc = Scenario::drive();

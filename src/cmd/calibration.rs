@@ -73,8 +73,8 @@ pub fn run(a: Args) -> Result<(), String> {
 }
 
 fn save_loop(p: &std::path::Path) -> Result<(), String> {
-    use headingd::calib::{Calibrator, CalibratorConfig};
-    use headingd::time::Timestamp;
+    use headingd_core::calib::{Calibrator, CalibratorConfig};
+    use headingd_core::time::Timestamp;
     // two states that differ in size and content
     let states: Vec<_> = [20, 400]
         .iter()
@@ -101,7 +101,7 @@ fn save_loop(p: &std::path::Path) -> Result<(), String> {
     }
 }
 
-fn describe(p: &std::path::Path, st: &headingd::calib::state::CalState) -> String {
+fn describe(p: &std::path::Path, st: &headingd_core::calib::state::CalState) -> String {
     use std::fmt::Write;
     let mut s = String::new();
     let c = &st.counters;

@@ -4,12 +4,12 @@
 //! after compensation, convergence, and Table 2 (estimated M and H0) — for
 //! the paper's RLS run on the same samples beside the daemon's default.
 
-use headingd::accuracy::run_scenario;
-use headingd::attitude::Mode;
-use headingd::calib::{Calibration, EstimatorKind};
-use headingd::eval::{converged_at, stats_after, ErrorStats};
-use headingd::scenario_run::{errors_with, run_over_pty, AttPoint, RunResult};
-use headingd::sim::{scenario, Scenario};
+use headingd::harness::{errors_with, run_over_pty, AttPoint, RunResult};
+use headingd_core::attitude::Mode;
+use headingd_core::calib::{Calibration, EstimatorKind};
+use headingd_lab::accuracy::run_scenario;
+use headingd_lab::eval::{converged_at, stats_after, ErrorStats};
+use headingd_lab::sim::{scenario, Scenario};
 use nalgebra::Matrix3;
 use serde_json::Value;
 

@@ -12,9 +12,9 @@
 use super::ConfigArg;
 use headingd::capture::Header;
 use headingd::config::{self, Overrides};
-use headingd::pipeline::Pipeline;
-use headingd::protocol::ProtocolSetting;
-use headingd::time::Timestamp;
+use headingd_core::pipeline::Pipeline;
+use headingd_core::protocol::ProtocolSetting;
+use headingd_core::time::Timestamp;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -81,10 +81,10 @@ pub fn run(a: Args) -> Result<(), String> {
     let mut line = Vec::with_capacity(1024);
     let (mut n_att, mut n_rec) = (0u64, 0u64);
     let started = std::time::Instant::now();
-    let mut emit = |records: &mut Vec<headingd::report::Record>| -> std::io::Result<()> {
+    let mut emit = |records: &mut Vec<headingd_core::report::Record>| -> std::io::Result<()> {
         for r in records.drain(..) {
             n_rec += 1;
-            n_att += u64::from(matches!(r, headingd::report::Record::Att(_)));
+            n_att += u64::from(matches!(r, headingd_core::report::Record::Att(_)));
             line.clear();
             r.write_json(&mut line);
             if !a.quiet {

@@ -1,9 +1,9 @@
 //! `headingd sim`: the simulated module's byte stream, to a pty or a file.
 
-use headingd::protocol::witmotion::Scales;
-use headingd::scenario_run::encode_cycles;
-use headingd::sim::link::{write_paced, PtyLink};
-use headingd::sim::{generate, scenario, stream, Scenario};
+use headingd::harness::encode_cycles;
+use headingd_core::protocol::witmotion::Scales;
+use headingd_lab::sim::link::{write_paced, PtyLink};
+use headingd_lab::sim::{generate, scenario, stream, Scenario};
 use std::io::Write;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
@@ -54,19 +54,19 @@ pub fn run(a: Args) -> Result<(), String> {
     sc.send_time = !a.no_time;
     let mut samples = generate(&sc, a.seed);
     if let Some(m) = &a.mounting {
-        let m =
-            headingd::mounting::Mounting::from_named(m).map_err(|e| format!("--mounting {e}"))?;
+        let m = headingd_core::mounting::Mounting::from_named(m)
+            .map_err(|e| format!("--mounting {e}"))?;
         let sensor_from_body = m.matrix().transpose();
         for s in samples.iter_mut() {
-            *s = headingd::sim::mounted::rotate(s, &sensor_from_body);
+            *s = headingd_lab::sim::mounted::rotate(s, &sensor_from_body);
         }
     }
     let protocol =
-        headingd::protocol::Protocol::from_name(&a.protocol).ok_or("unknown protocol")?;
-    let cycles = if protocol == headingd::protocol::Protocol::Witmotion {
+        headingd_core::protocol::Protocol::from_name(&a.protocol).ok_or("unknown protocol")?;
+    let cycles = if protocol == headingd_core::protocol::Protocol::Witmotion {
         encode_cycles(&sc, &samples, &Scales::default())
     } else {
-        headingd::sim::emit::encode_cycles_as(protocol, &sc, &samples, &Scales::default())
+        headingd_lab::sim::emit::encode_cycles_as(protocol, &sc, &samples, &Scales::default())
     };
     if let Some(path) = &a.truth {
         let text: String = samples.iter().map(stream::truth_line).collect();

@@ -36,7 +36,7 @@ pub fn run(a: Args) -> Result<(), String> {
             .map_err(|e| format!("{}: {e}", a.socket.display()))?;
         let mut view = View::default();
         let mut last_draw: Option<Instant> = None;
-        let mut last_t: Option<headingd::time::Timestamp> = None;
+        let mut last_t: Option<headingd_core::time::Timestamp> = None;
         let mut out = std::io::stdout();
         loop {
             let v = match c.next(Duration::from_secs(3600)).await {
@@ -79,7 +79,7 @@ pub fn run(a: Args) -> Result<(), String> {
                     } else {
                         let t = v["time"]
                             .as_str()
-                            .and_then(headingd::time::Timestamp::parse_iso);
+                            .and_then(headingd_core::time::Timestamp::parse_iso);
                         let due = match (t, last_t) {
                             (Some(t), Some(l)) => t < l || t.secs_since(l) + 1e-6 >= a.every,
                             _ => true,

@@ -9,7 +9,7 @@ pub mod locate;
 pub mod raw;
 pub mod validate;
 
-use crate::pipeline::CoreConfig;
+use headingd_core::pipeline::CoreConfig;
 use raw::RawConfig;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -19,6 +19,12 @@ pub const DEFAULT_PATH: &str = "/etc/headingd/headingd.toml";
 /// The socket when `output.socket` is not set (systemd's RuntimeDirectory);
 /// `run`, `watch` and `status` all default to it.
 pub const DEFAULT_SOCKET: &str = "/run/headingd/headingd.sock";
+
+/// The rates tried, most likely first: the datasheet default, then the
+/// rate many USB-enclosed units ship at, then the rest.
+pub const BAUD_CANDIDATES: [u32; 8] = [
+    9600, 115_200, 19_200, 38_400, 57_600, 230_400, 460_800, 921_600,
+];
 
 /// The validated configuration.
 #[derive(Clone, Debug, PartialEq)]
@@ -37,12 +43,21 @@ pub struct Config {
     /// `device.baud = "auto"`: probe the usual rates (`baud` is then the first).
     pub baud_auto: bool,
     /// NMEA 0183 over TCP, when configured.
-    pub nmea: Option<crate::nmea::NmeaOutput>,
+    pub nmea: Option<NmeaOutput>,
     /// Raw byte capture, when configured.
     pub capture: Option<crate::capture::CaptureConfig>,
     /// WitMotion registers to write after each open (empty = write nothing).
-    pub witmotion_setup: crate::protocol::witmotion::command::Setup,
+    pub witmotion_setup: headingd_core::protocol::witmotion::command::Setup,
     pub service: ServiceConfig,
+}
+
+/// What `[output] nmea_tcp` and its companions configure.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NmeaOutput {
+    /// Address to listen on (loopback unless the user binds elsewhere).
+    pub addr: std::net::SocketAddr,
+    /// The rate limit and whether the heading is true.
+    pub encoder: headingd_core::nmea::EncoderConfig,
 }
 
 /// How the daemon watches the device and serves clients (issue #4).

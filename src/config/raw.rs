@@ -2,7 +2,7 @@
 //! Unknown keys and wrong types are refused by serde with the key's name and
 //! line; ranges are checked in [`super::validate`].
 
-pub use crate::calib::EstimatorKind;
+pub use headingd_core::calib::EstimatorKind;
 use serde::Deserialize;
 use std::path::PathBuf;
 
@@ -26,9 +26,9 @@ pub struct RawConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct RawAttitude {
     /// "ahrs" (gyro-aided; the default) or "tilt" (accelerometer only).
-    pub mode: crate::attitude::Mode,
+    pub mode: headingd_core::attitude::Mode,
     /// "car" (lateral force = speed × yaw rate) or "generic".
-    pub vehicle: crate::attitude::ahrs::Vehicle,
+    pub vehicle: headingd_core::attitude::ahrs::Vehicle,
     /// Gyro white noise per sample, °/s.
     pub gyro_noise_dps: f64,
     /// Gyro bias random walk, °/s per √s.
@@ -41,7 +41,7 @@ pub struct RawAttitude {
 
 impl Default for RawAttitude {
     fn default() -> RawAttitude {
-        let a = crate::attitude::AttitudeConfig::default();
+        let a = headingd_core::attitude::AttitudeConfig::default();
         RawAttitude {
             mode: a.mode,
             vehicle: a.ahrs.vehicle,
@@ -194,7 +194,7 @@ pub struct RawMagnetometer {
 
 impl Default for RawMagnetometer {
     fn default() -> RawMagnetometer {
-        let c = crate::calib::CalibratorConfig::default();
+        let c = headingd_core::calib::CalibratorConfig::default();
         RawMagnetometer {
             field_strength: None,
             scale_counts: None,
@@ -224,7 +224,7 @@ pub struct RawAls {
 
 impl Default for RawAls {
     fn default() -> RawAls {
-        let a = crate::calib::als::AlsSettings::default();
+        let a = headingd_core::calib::als::AlsSettings::default();
         RawAls {
             forgetting: a.forgetting,
             duplicate_cap: a.duplicate_cap,
@@ -245,7 +245,7 @@ pub struct RawDisturbance {
 
 impl Default for RawDisturbance {
     fn default() -> RawDisturbance {
-        let d = crate::calib::disturbance::DisturbanceConfig::default();
+        let d = headingd_core::calib::disturbance::DisturbanceConfig::default();
         RawDisturbance {
             magnitude_pct: d.magnitude_pct,
             dip_deg: d.dip_deg,
@@ -267,7 +267,7 @@ pub struct RawRls {
 
 impl Default for RawRls {
     fn default() -> RawRls {
-        let s = crate::calib::rls::RlsSettings::default();
+        let s = headingd_core::calib::rls::RlsSettings::default();
         RawRls {
             initial_covariance: s.initial_covariance,
             noise: s.noise,

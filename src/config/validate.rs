@@ -3,15 +3,15 @@
 
 use super::raw::{ProtocolName, RawBaud, RawConfig, RawMounting};
 use super::{Config, ConfigError};
-use crate::attitude::ahrs::AhrsConfig;
-use crate::attitude::AttitudeConfig;
-use crate::calib::als::AlsSettings;
-use crate::calib::disturbance::DisturbanceConfig;
-use crate::calib::rls::RlsSettings;
-use crate::calib::CalibratorConfig;
-use crate::pipeline::CoreConfig;
-use crate::protocol::witmotion::Scales;
-use crate::protocol::{Protocol, ProtocolSetting};
+use headingd_core::attitude::ahrs::AhrsConfig;
+use headingd_core::attitude::AttitudeConfig;
+use headingd_core::calib::als::AlsSettings;
+use headingd_core::calib::disturbance::DisturbanceConfig;
+use headingd_core::calib::rls::RlsSettings;
+use headingd_core::calib::CalibratorConfig;
+use headingd_core::pipeline::CoreConfig;
+use headingd_core::protocol::witmotion::Scales;
+use headingd_core::protocol::{Protocol, ProtocolSetting};
 use std::sync::Arc;
 
 struct Problems(Vec<String>);
@@ -39,7 +39,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
     );
     let baud = match d.baud {
         RawBaud::Rate(b) => b,
-        RawBaud::Auto => crate::baud::CANDIDATES[0],
+        RawBaud::Auto => crate::config::BAUD_CANDIDATES[0],
     };
     p.check(
         (50..=4_000_000).contains(&baud),
@@ -48,9 +48,9 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         baud,
     );
     let mounting = match &d.mounting {
-        RawMounting::Named(n) => crate::mounting::Mounting::from_named(n),
+        RawMounting::Named(n) => headingd_core::mounting::Mounting::from_named(n),
         RawMounting::Matrix(rows) if rows.len() == 3 && rows.iter().all(|r| r.len() == 3) => {
-            crate::mounting::Mounting::from_rows(
+            headingd_core::mounting::Mounting::from_rows(
                 [0, 1, 2].map(|r| [rows[r][0], rows[r][1], rows[r][2]]),
             )
         }
@@ -113,7 +113,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
     let socket_gid = match &o.socket_group {
         None => None,
         Some(g) => {
-            let gid = crate::daemon::server::group_id(g);
+            let gid = crate::sys::group_id(g);
             p.check(gid.is_some(), "output.socket_group", "an existing group", g);
             gid
         }
@@ -145,12 +145,12 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
     let l = &raw.location;
     let location = match (l.lat, l.lon) {
         (Some(lat), Some(lon)) => {
-            let loc = crate::geomag::Location {
+            let loc = headingd_core::geomag::Location {
                 lat_deg: lat,
                 lon_deg: lon,
                 alt_m: l.alt_m,
             };
-            match crate::geomag::check_location(&loc) {
+            match headingd_core::geomag::check_location(&loc) {
                 Ok(()) => Some(loc),
                 Err(e) => {
                     p.0.push(format!("location.{e}"));
@@ -167,9 +167,9 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
     // The model's field where the vehicle is, today: the calibrated field's
     // unit (µT) when none is configured, and the dip the disturbance test
     // expects from the first sample on.
-    let model = location.and_then(|l| crate::geomag::field_at(&l, crate::time::Timestamp::now()));
+    let model = location.and_then(|l| headingd_core::geomag::field_at(&l, crate::clock::now()));
     let wm = &raw.witmotion;
-    let setup = crate::protocol::witmotion::command::Setup {
+    let setup = headingd_core::protocol::witmotion::command::Setup {
         rate_hz: wm.set_rate_hz,
         baud: wm.set_baud,
         content: wm.set_content.clone(),
@@ -310,10 +310,12 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             socket_gid,
         },
         baud_auto: d.baud == RawBaud::Auto,
-        nmea: nmea_addr.map(|addr| crate::nmea::NmeaOutput {
+        nmea: nmea_addr.map(|addr| crate::config::NmeaOutput {
             addr,
-            rate_hz: o.nmea_rate_hz,
-            declination_known: location.is_some() || h.declination_deg.is_some(),
+            encoder: headingd_core::nmea::EncoderConfig {
+                rate_hz: o.nmea_rate_hz,
+                declination_known: location.is_some() || h.declination_deg.is_some(),
+            },
         }),
         witmotion_setup: setup,
         capture: c.dir.as_ref().map(|dir| crate::capture::CaptureConfig {

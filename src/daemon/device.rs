@@ -12,7 +12,7 @@
 //!     └──── read error / EOF ◄──────────  stale ◄┘ (a sample: streaming)
 //! ```
 
-use crate::report::DeviceState;
+use headingd_core::report::DeviceState;
 use std::time::{Duration, Instant};
 
 /// First pause after a failure; doubles up to [`BACKOFF_CAP`].

@@ -2,7 +2,7 @@
 //! socket fan-out to clients.
 //!
 //! ```text
-//!  serial thread: open ─► read ─► Timestamp::now() ─► Pipeline ─► JSON lines
+//!  serial thread: open ─► read ─► crate::clock::now() ─► Pipeline ─► JSON lines
 //!    (device state ─► STATUS lines, systemd STATUS=/WATCHDOG=1)      │ hub: non-blocking
 //!                                                                    ▼ send to each socket
 //!  tokio: accept ─► one task per client: reads its input, flushes what a full socket left
@@ -19,14 +19,15 @@
 
 pub mod device;
 pub mod hub;
+pub mod nmea_server;
 pub mod notify;
 pub mod serial;
 pub mod server;
 pub mod stats;
 
 use crate::config::{Config, ConfigError};
-use crate::pipeline::Pipeline;
-use crate::report::{DeviceState, Status};
+use headingd_core::pipeline::Pipeline;
+use headingd_core::report::{DeviceState, Status};
 use serial::{Control, Outputs};
 use server::ClientSettings;
 use stats::Stats;
@@ -50,7 +51,7 @@ pub struct DaemonHandle {
     cfg: Config,
     socket_id: server::SocketId,
     /// The NMEA 0183 TCP server, when configured.
-    pub nmea: Option<crate::nmea::server::NmeaServer>,
+    pub nmea: Option<crate::daemon::nmea_server::NmeaServer>,
 }
 
 impl DaemonHandle {
@@ -64,7 +65,7 @@ impl DaemonHandle {
             let mut b = Vec::new();
             Status::new(
                 cfg.core.device.clone(),
-                crate::time::Timestamp::now(),
+                crate::clock::now(),
                 DeviceState::Opening,
             )
             .write_json(&mut b);
@@ -85,12 +86,12 @@ impl DaemonHandle {
             stats.clone(),
             settings_rx,
         ));
-        // the NMEA server reads the record lines from a broadcast channel,
+        // the NMEA server reads the bursts from a broadcast channel,
         // made only when it is configured
         let (nmea_tx, nmea) = match &cfg.nmea {
             Some(n) => {
                 let (tx, rx) = broadcast::channel::<Line>(cfg.client_queue);
-                let server = crate::nmea::server::start(
+                let server = crate::daemon::nmea_server::start(
                     n,
                     rx,
                     stop_server.subscribe(),
@@ -189,7 +190,7 @@ pub(crate) fn restore_calibration(cfg: &Config, pipeline: &mut Pipeline) {
                 tracing::info!(path = %path.display(), saved = %st.saved, learned = st.counters.learned, "calibration restored")
             }
             Err(why) => {
-                let moved = set_aside(path, crate::time::Timestamp::now().0 as u64 / 1_000_000);
+                let moved = set_aside(path, crate::clock::now().0 as u64 / 1_000_000);
                 tracing::warn!(path = %path.display(), moved_to = ?moved, reason = %why, "saved calibration not usable; starting fresh");
             }
         },

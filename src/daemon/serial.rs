@@ -19,10 +19,11 @@ use super::notify::Notifier;
 use super::stats::Stats;
 use super::Line;
 use crate::config::Config;
-use crate::pipeline::Pipeline;
-use crate::report::{DeviceState, Status};
 use crate::statefile::Saver;
-use crate::time::Timestamp;
+use headingd_core::nmea::Encoder;
+use headingd_core::pipeline::Pipeline;
+use headingd_core::report::Record;
+use headingd_core::report::{DeviceState, Status};
 use serialport::{DataBits, FlowControl, Parity, SerialPort, StopBits, TTYPort};
 use std::io::{self, Read};
 use std::sync::mpsc;
@@ -46,7 +47,7 @@ pub enum Control {
 pub struct Outputs {
     /// Every record and status line, straight to every client.
     pub hub: Arc<Hub>,
-    /// Record lines for the NMEA server, when one is configured.
+    /// NMEA bursts for the NMEA server, when one is configured.
     pub nmea: Option<broadcast::Sender<Line>>,
     pub stats: Arc<Stats>,
 }
@@ -76,6 +77,7 @@ pub fn run(
     let mut r = Reader {
         saver: start_saver(&cfg, &pipeline),
         capture: crate::capture::Recorder::start(&cfg),
+        nmea: cfg.nmea.as_ref().map(|n| Encoder::new(&n.encoder)),
         tracker: Tracker::new(cfg.service.stale_after),
         cfg,
         pipeline,
@@ -140,6 +142,8 @@ struct Reader<'a> {
     saver: Option<Saver>,
     /// Records the raw bytes, when `[capture]` is configured.
     capture: crate::capture::Recorder,
+    /// NMEA bursts from the same ATT values the JSON lines are written from.
+    nmea: Option<Encoder>,
     cfg: Config,
     pipeline: Pipeline,
     out: &'a Outputs,
@@ -160,7 +164,7 @@ impl Reader<'_> {
     fn announce(&mut self) {
         let mut s = Status::new(
             self.cfg.core.device.clone(),
-            Timestamp::now(),
+            crate::clock::now(),
             self.tracker.state(),
         );
         s.error = self.status_error.clone();
@@ -244,6 +248,9 @@ impl Reader<'_> {
             self.finish_saver();
             self.saver = start_saver(&new, &self.pipeline);
         }
+        if new.nmea.as_ref().map(|n| n.encoder) != self.cfg.nmea.as_ref().map(|n| n.encoder) {
+            self.nmea = new.nmea.as_ref().map(|n| Encoder::new(&n.encoder));
+        }
         if new.capture != self.cfg.capture {
             self.capture = crate::capture::Recorder::start(&new);
         }
@@ -308,7 +315,7 @@ impl Reader<'_> {
             match read {
                 Ok(0) => return Err(io::Error::new(io::ErrorKind::UnexpectedEof, "end of file")),
                 Ok(n) => {
-                    let host_time = Timestamp::now();
+                    let host_time = crate::clock::now();
                     self.capture.record(&buf[..n]);
                     Stats::add(&self.out.stats.bytes_read, n as u64);
                     let before = self.pipeline.counters().samples;
@@ -322,9 +329,13 @@ impl Reader<'_> {
                         r.write_json(&mut line);
                         Stats::add(&self.out.stats.records, 1);
                         self.out.hub.send(&line);
-                        if let Some(tx) = &self.out.nmea {
-                            // no receivers is fine: no NMEA client right now
-                            let _ = tx.send(Line::from(line.as_slice()));
+                        if let (Some(tx), Some(enc), Record::Att(a)) =
+                            (&self.out.nmea, self.nmea.as_mut(), &r)
+                        {
+                            if let Some(burst) = enc.on_att(a) {
+                                // no receivers is fine: no NMEA client right now
+                                let _ = tx.send(Line::from(burst.as_bytes()));
+                            }
                         }
                     }
                 }

@@ -14,7 +14,7 @@
 
 use super::hub::{Hub, Outlet, Take};
 use super::stats::Stats;
-use crate::report::Version;
+use headingd_core::report::Version;
 use std::io;
 use std::io::{Read, Write};
 use std::os::unix::fs::{MetadataExt, PermissionsExt};
@@ -72,22 +72,6 @@ impl SocketId {
             let _ = std::fs::remove_file(path);
         }
     }
-}
-
-/// The group id of a group name (or a number), from the system's database.
-pub fn group_id(name: &str) -> Option<u32> {
-    if let Ok(n) = name.parse::<u32>() {
-        return Some(n);
-    }
-    let c = std::ffi::CString::new(name).ok()?;
-    let mut grp: libc::group = unsafe { std::mem::zeroed() };
-    let mut buf = vec![0 as libc::c_char; 16 * 1024];
-    let mut out: *mut libc::group = std::ptr::null_mut();
-    // SAFETY: every pointer is valid for the call; the result points into
-    // `grp`/`buf`, and only its gid (a plain integer) is read.
-    let rc =
-        unsafe { libc::getgrnam_r(c.as_ptr(), &mut grp, buf.as_mut_ptr(), buf.len(), &mut out) };
-    (rc == 0 && !out.is_null()).then_some(grp.gr_gid)
 }
 
 /// Binds the socket: a stale file left by a crash is replaced, a socket some
@@ -374,8 +358,8 @@ mod tests {
 
     #[test]
     fn group_names_and_numbers_resolve() {
-        assert_eq!(group_id("0"), Some(0));
-        assert_eq!(group_id("root"), Some(0));
-        assert_eq!(group_id("no-such-group-headingd"), None);
+        assert_eq!(crate::sys::group_id("0"), Some(0));
+        assert_eq!(crate::sys::group_id("root"), Some(0));
+        assert_eq!(crate::sys::group_id("no-such-group-headingd"), None);
     }
 }

@@ -1,0 +1,118 @@
+//! Attitude and heading from calibrated vectors.
+//!
+//! Conventions (fixed for the whole crate): body x forward, y left, z up;
+//! heading is the clockwise angle of the body x axis from north, [0, 360);
+//! pitch is positive nose up; roll is positive right side down.
+
+pub mod ahrs;
+pub mod tilt;
+
+pub use tilt::{heading_deg, roll_pitch_deg, Attitude};
+
+use crate::calib::MagStatus;
+use crate::sample::Sample;
+use ahrs::{Ahrs, AhrsConfig, Input};
+use nalgebra::Vector3;
+
+/// How attitude is found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// The paper's: accelerometer-only tilt, every sample on its own.
+    Tilt,
+    /// Gyro-aided filter ([`ahrs`]); tilt for samples without a gyro.
+    Ahrs,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AttitudeConfig {
+    pub mode: Mode,
+    pub ahrs: AhrsConfig,
+}
+
+impl Default for AttitudeConfig {
+    fn default() -> AttitudeConfig {
+        AttitudeConfig {
+            mode: Mode::Ahrs,
+            ahrs: AhrsConfig::default(),
+        }
+    }
+}
+
+/// Attitude of one sample, with the rate of turn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Solved {
+    pub attitude: Attitude,
+    /// Rate of turn, °/min, clockwise positive (negative = to port).
+    pub rot_dpm: Option<f64>,
+}
+
+/// The attitude stage of the pipeline: after calibration, before the report.
+#[derive(Clone, Debug)]
+pub struct AttitudeEngine {
+    mode: Mode,
+    ahrs: Ahrs,
+}
+
+impl AttitudeEngine {
+    pub fn new(cfg: &AttitudeConfig) -> AttitudeEngine {
+        AttitudeEngine {
+            mode: cfg.mode,
+            ahrs: Ahrs::new(cfg.ahrs),
+        }
+    }
+
+    /// `mag` is the calibrated field; the filter uses it for heading only
+    /// while the calibrator reports no disturbance. `dt_s` is the sample
+    /// period from sample times (or the configured rate).
+    pub fn update(
+        &mut self,
+        s: &Sample,
+        mag: Option<&Vector3<f64>>,
+        status: MagStatus,
+        dt_s: f64,
+    ) -> Option<Solved> {
+        let accel = s.accel_g.as_ref()?;
+        match (self.mode, s.gyro_dps.as_ref()) {
+            (Mode::Ahrs, Some(gyro)) => {
+                let usable = mag.filter(|_| !matches!(status, MagStatus::Low | MagStatus::High));
+                let a = self.ahrs.update(&Input {
+                    dt_s,
+                    gyro_dps: gyro,
+                    accel_g: accel,
+                    mag: usable,
+                    mag_trusted: status == MagStatus::Normal,
+                })?;
+                // a disturbed field still gives the gyro-held heading
+                let attitude = Attitude {
+                    mheading_deg: mag.and(self.heading_deg(&a)),
+                    ..a
+                };
+                Some(Solved {
+                    attitude,
+                    rot_dpm: Some(self.ahrs.heading_rate_dps() * 60.0),
+                })
+            }
+            (_, gyro) => {
+                let attitude = tilt::attitude(accel, mag)?;
+                let rot_dpm = gyro.and_then(|w| {
+                    let up = accel.try_normalize(1e-9)?;
+                    Some(-w.dot(&up) * 60.0)
+                });
+                Some(Solved { attitude, rot_dpm })
+            }
+        }
+    }
+
+    fn heading_deg(&self, a: &Attitude) -> Option<f64> {
+        a.mheading_deg.or_else(|| self.ahrs.mheading_deg())
+    }
+
+    pub fn gyro_bias_dps(&self) -> Option<Vector3<f64>> {
+        (self.mode == Mode::Ahrs).then(|| self.ahrs.gyro_bias_dps())
+    }
+
+    pub fn set_gyro_bias_dps(&mut self, b: &Vector3<f64>) {
+        self.ahrs.set_gyro_bias_dps(b);
+    }
+}

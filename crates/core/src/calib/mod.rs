@@ -1,0 +1,559 @@
+//! Online magnetometer calibration: raw counts in, calibrated field out.
+//!
+//! The [`Calibrator`] is the front of the estimators: it normalises counts,
+//! gates what is learned, detects disturbances, keeps the last good
+//! [`Calibration`], and decides `mag_st`. It is pure: time and the
+//! accelerometer reading come with each sample.
+//!
+//! Two estimators:
+//! - `als` (default, [`als`]): staged (sphere → diagonal → full), noise-bias
+//!   compensated least squares from running moments; `N` when the predicted
+//!   heading error from the calibration, as a 95 % bound (2σ), is under
+//!   `max_heading_unc_deg`.
+//! - `rls` ([`rls`]): the paper's recursive least squares, learning from
+//!   every sample as the paper does; `N` by the coverage / residual /
+//!   stability rule of [`judge_rls`].
+//!
+//! Either way, `L`/`P` flag a disturbance (field magnitude or dip off from
+//! what was learned), and the `als` estimator learns nothing while it lasts.
+
+pub mod als;
+pub mod batch;
+pub mod coverage;
+pub mod disturbance;
+pub mod ellipsoid;
+pub mod model;
+pub mod noise;
+pub mod rls;
+pub mod state;
+pub mod uncertainty;
+
+use crate::time::Timestamp;
+use als::params::Stage;
+use als::{AlsSettings, StagedAls};
+use coverage::Coverage;
+use disturbance::{Detector, Disturbance, DisturbanceConfig};
+pub use model::Calibration;
+use nalgebra::Vector3;
+use noise::NoiseEstimator;
+use rls::{PaperRls, RlsSettings};
+use std::collections::VecDeque;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EstimatorKind {
+    /// The paper's recursive least squares.
+    Rls,
+    /// Staged adjusted least squares (the default).
+    Als,
+}
+
+impl EstimatorKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            EstimatorKind::Rls => "rls",
+            EstimatorKind::Als => "als",
+        }
+    }
+}
+
+/// What the calibrator is configured with.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CalibratorConfig {
+    /// Local field strength in output units (1 = normalised).
+    pub field_strength: f64,
+    /// The field's dip where the vehicle is (World Magnetic Model), if known:
+    /// the disturbance test uses it from the start instead of learning it.
+    pub expected_dip_deg: Option<f64>,
+    /// Counts divided out before fitting; `None` = the first sample's magnitude.
+    pub scale_counts: Option<f64>,
+    pub estimator: EstimatorKind,
+    pub rls: RlsSettings,
+    pub als: AlsSettings,
+    /// Magnetometer noise σ per axis, counts; `None` = estimated online.
+    pub noise_counts: Option<f64>,
+    /// `als`: largest predicted heading error (95 %) for "N", degrees.
+    pub max_heading_unc_deg: f64,
+    /// `als`: once calibrated, samples whose field is off by more than this
+    /// (% of the field) are not learned from.
+    pub gate_pct: f64,
+    pub disturbance: DisturbanceConfig,
+    /// `rls`: fraction of direction bins that must have been seen for "N".
+    pub min_coverage: f64,
+    /// `rls`: largest RMS misfit, % of the field, for "N".
+    pub max_residual_pct: f64,
+    /// `rls`: largest turn of any direction over the stability window, degrees.
+    pub max_change_deg: f64,
+    /// Stability window, seconds of sample time.
+    pub stability_window_s: f64,
+}
+
+impl Default for CalibratorConfig {
+    fn default() -> CalibratorConfig {
+        CalibratorConfig {
+            field_strength: 1.0,
+            expected_dip_deg: None,
+            scale_counts: None,
+            estimator: EstimatorKind::Als,
+            rls: RlsSettings::default(),
+            als: AlsSettings::default(),
+            noise_counts: None,
+            max_heading_unc_deg: 1.0,
+            gate_pct: 15.0,
+            disturbance: DisturbanceConfig::default(),
+            min_coverage: 0.5,
+            max_residual_pct: 2.0,
+            max_change_deg: 0.25,
+            stability_window_s: 10.0,
+        }
+    }
+}
+
+/// The calibration state as clients see it (`mag_st`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum MagStatus {
+    /// "C": calibrating; a heading, if present, is not yet trusted.
+    Calibrating,
+    /// "N": calibrated by the documented rule.
+    Normal,
+    /// "L": the field is weaker than learned (a disturbance).
+    Low,
+    /// "P": the field is stronger than learned (a disturbance).
+    High,
+}
+
+impl MagStatus {
+    pub fn letter(self) -> &'static str {
+        match self {
+            MagStatus::Calibrating => "C",
+            MagStatus::Normal => "N",
+            MagStatus::Low => "L",
+            MagStatus::High => "P",
+        }
+    }
+}
+
+/// Counters of what happened to samples.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct CalCounters {
+    /// Samples the estimator learned from.
+    pub learned: u64,
+    /// Refused: not finite, or all zero.
+    pub rejected_invalid: u64,
+    /// Refused: field magnitude implausible for a trusted calibration.
+    pub rejected_magnitude: u64,
+    /// Refused: that part of raw space is already well sampled.
+    pub rejected_duplicate: u64,
+    /// Refused: during a detected disturbance.
+    pub rejected_disturbance: u64,
+    /// Estimator results refused as a calibration (kept the last good one).
+    pub unusable_fits: u64,
+}
+
+/// The figures behind the state, for the CAL record.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Quality {
+    pub coverage: f64,
+    pub residual_pct: Option<f64>,
+    pub change_deg: Option<f64>,
+    pub stage: Option<Stage>,
+    /// Predicted heading error from the calibration, 1σ, degrees.
+    pub heading_sigma_deg: Option<f64>,
+    /// Noise σ per axis in use, counts.
+    pub noise_counts: Option<[f64; 3]>,
+    pub disturbance: Disturbance,
+}
+
+/// One per calibrator: the size difference between variants costs nothing.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug)]
+enum Engine {
+    Rls(PaperRls),
+    Als(StagedAls),
+}
+
+#[derive(Clone, Debug)]
+pub struct Calibrator {
+    cfg: CalibratorConfig,
+    scale: Option<f64>,
+    engine: Engine,
+    current: Option<Calibration>,
+    coverage: Coverage,
+    coverage_fraction: f64,
+    /// Remembered points when coverage was last judged, and ticks since.
+    coverage_points: usize,
+    coverage_ticks: u32,
+    /// Exponentially weighted mean of (|B|/field - 1)².
+    misfit_sq: Option<f64>,
+    /// One calibration per second of sample time, oldest first.
+    history: VecDeque<(Timestamp, Calibration)>,
+    change_deg: Option<f64>,
+    last_tick: Option<Timestamp>,
+    learned_at_tick: u64,
+    stage: Option<Stage>,
+    sigma_deg: Option<f64>,
+    noise: NoiseEstimator,
+    detector: Detector,
+    /// The calibration met its rule at the last tick.
+    trusted: bool,
+    status: MagStatus,
+    counters: CalCounters,
+    up: Vector3<f64>,
+}
+
+/// No calibration is published before the samples have reached this many
+/// distinct cells of raw space: nine unknowns need nine different points.
+/// Until then the estimate is the prior, and no heading is sent.
+pub const MIN_POINTS: usize = 9;
+
+/// Weight of the newest sample in the misfit average (about 100 samples).
+const MISFIT_WEIGHT: f64 = 0.01;
+
+/// "Not moving" for the noise estimate: change between samples, fraction of
+/// the normalisation scale (about 0.6° of rotation).
+const SLOW_FRACTION: f64 = 0.01;
+
+impl Calibrator {
+    pub fn new(cfg: CalibratorConfig) -> Calibrator {
+        let expected_dip = cfg.expected_dip_deg;
+        let engine = match cfg.estimator {
+            EstimatorKind::Rls => Engine::Rls(PaperRls::new(cfg.rls)),
+            EstimatorKind::Als => Engine::Als(StagedAls::new(cfg.als)),
+        };
+        Calibrator {
+            scale: cfg.scale_counts,
+            engine,
+            cfg,
+            current: None,
+            coverage: Coverage::default(),
+            coverage_fraction: 0.0,
+            coverage_points: 0,
+            coverage_ticks: 0,
+            misfit_sq: None,
+            history: VecDeque::new(),
+            change_deg: None,
+            last_tick: None,
+            learned_at_tick: 0,
+            stage: None,
+            sigma_deg: None,
+            noise: NoiseEstimator::default(),
+            detector: Detector::expecting(expected_dip),
+            trusted: false,
+            status: MagStatus::Calibrating,
+            counters: CalCounters::default(),
+            up: Vector3::z(),
+        }
+    }
+
+    pub fn estimator(&self) -> EstimatorKind {
+        self.cfg.estimator
+    }
+
+    pub fn estimator_name(&self) -> &'static str {
+        self.cfg.estimator.name()
+    }
+
+    /// Learns from one raw reading taken at `time` (with the accelerometer's
+    /// reading, if any, for the dip and the heading-error probes), then
+    /// returns it calibrated with the newest good calibration (`None` before
+    /// one exists).
+    pub fn update(
+        &mut self,
+        raw: &Vector3<f64>,
+        accel_g: Option<&Vector3<f64>>,
+        time: Timestamp,
+    ) -> Option<Vector3<f64>> {
+        if !raw.iter().all(|v| v.is_finite()) || raw.norm() == 0.0 {
+            self.counters.rejected_invalid += 1;
+            return self
+                .current
+                .map(|c| c.apply(raw))
+                .filter(|v| v.iter().all(|x| x.is_finite()));
+        }
+        let scale = *self.scale.get_or_insert(raw.norm());
+        let h = raw / scale;
+        self.noise.update(raw, SLOW_FRACTION * scale);
+        if let Some(a) = accel_g.filter(|a| a.iter().all(|v| v.is_finite()) && a.norm() > 0.1) {
+            self.up = *a;
+        }
+        let field = self.cfg.field_strength;
+        let before = self.current.map(|c| c.apply(raw));
+        let ratio = before.map_or(f64::NAN, |b| b.norm() / field);
+        let dip = before.and_then(|b| {
+            accel_g
+                .and_then(|a| crate::geometry::heading_deg(a, &b))
+                .map(|x| x.1)
+        });
+        let dist = self
+            .detector
+            .update(&self.cfg.disturbance, self.trusted, ratio, dip);
+        match &mut self.engine {
+            Engine::Rls(r) => {
+                // the paper learns from every sample
+                r.update(&h);
+                self.counters.learned += 1;
+                self.coverage.add(&h);
+                if self.coverage.points() >= MIN_POINTS {
+                    match r.quadric().to_calibration(scale, field) {
+                        Ok(c) => self.current = Some(c),
+                        Err(_) => self.counters.unusable_fits += 1,
+                    }
+                }
+            }
+            Engine::Als(a) => {
+                if dist == Disturbance::None {
+                    a.observe(raw, field);
+                }
+                if dist != Disturbance::None {
+                    self.counters.rejected_disturbance += 1;
+                } else if self.trusted && ((ratio - 1.0) * 100.0).abs() > self.cfg.gate_pct {
+                    self.counters.rejected_magnitude += 1;
+                } else if self.coverage.count(&h) >= a.settings.duplicate_cap {
+                    self.counters.rejected_duplicate += 1;
+                } else {
+                    a.learn(&h);
+                    self.coverage.add(&h);
+                    self.counters.learned += 1;
+                }
+            }
+        }
+        self.tick(time, raw);
+        let body = self.current.map(|c| c.apply(raw));
+        if let (Some(b), Disturbance::None) = (body, dist) {
+            let r = b.norm() / field - 1.0;
+            let m = self.misfit_sq.get_or_insert(r * r);
+            *m += MISFIT_WEIGHT * (r * r - *m);
+        }
+        self.status = match dist {
+            Disturbance::Low => MagStatus::Low,
+            Disturbance::High => MagStatus::High,
+            Disturbance::None if self.trusted => MagStatus::Normal,
+            Disturbance::None => MagStatus::Calibrating,
+        };
+        body
+    }
+
+    /// The noise variance per axis the estimator corrects for, counts².
+    fn noise_var(&self) -> Option<[f64; 3]> {
+        match self.cfg.noise_counts {
+            Some(s) => Some([s * s; 3]),
+            None => self.noise.variance(),
+        }
+    }
+
+    /// Once per second of sample time: solve (`als`), remember the
+    /// calibration, measure how far it moved, judge coverage and the state.
+    fn tick(&mut self, time: Timestamp, raw: &Vector3<f64>) {
+        if let Some(last) = self.last_tick {
+            if time >= last && time.secs_since(last) < 1.0 {
+                return;
+            }
+            if time < last {
+                // time went backwards (a new stream): start the window again
+                self.history.clear();
+            }
+        }
+        self.last_tick = Some(time);
+        let scale = self.scale.unwrap_or(1.0);
+        let field = self.cfg.field_strength;
+        let var = self
+            .noise_var()
+            .unwrap_or([0.0; 3])
+            .map(|v| v / (scale * scale));
+        if let Engine::Als(a) = &mut self.engine {
+            if self.counters.learned != self.learned_at_tick && self.coverage.points() >= MIN_POINTS
+            {
+                self.learned_at_tick = self.counters.learned;
+                let prior = StagedAls::prior_of(self.current.as_ref(), scale, field);
+                match a.solve(&var, scale, field, &prior, &self.up, raw) {
+                    Some(s) => {
+                        self.current = Some(s.calibration);
+                        self.stage = Some(s.stage);
+                        self.sigma_deg = Some(s.sigma_deg);
+                    }
+                    None => self.counters.unusable_fits += 1,
+                }
+            }
+        }
+        let Some(cur) = self.current else { return };
+        self.history.push_back((time, cur));
+        let window = self.cfg.stability_window_s;
+        while self.history.len() > 2 && time.secs_since(self.history[1].0) >= window {
+            self.history.pop_front();
+        }
+        let (oldest_t, oldest) = self.history[0];
+        self.change_deg = if time.secs_since(oldest_t) >= window {
+            let probes: Vec<Vector3<f64>> = coverage::centres()
+                .iter()
+                .filter_map(|u| cur.unapply(&(u * field)))
+                .collect();
+            Some(cur.max_direction_change_deg(&oldest, &probes))
+        } else {
+            None
+        };
+        // Walking every remembered point costs more than the rest of a
+        // tick: redo it when the memory grew, else every tenth tick (the
+        // calibration it is judged with moves slowly by then).
+        self.coverage_ticks += 1;
+        if self.coverage.points() != self.coverage_points || self.coverage_ticks >= 10 {
+            self.coverage_points = self.coverage.points();
+            self.coverage_ticks = 0;
+            self.coverage_fraction = self.coverage.fraction(|h| cur.apply(&(h * scale)));
+        }
+        self.trusted = match self.engine {
+            Engine::Rls(_) => judge_rls(&self.cfg, &self.quality()),
+            Engine::Als(_) => self
+                .sigma_deg
+                .is_some_and(|s| 2.0 * s <= self.cfg.max_heading_unc_deg),
+        };
+    }
+
+    pub fn current(&self) -> Option<&Calibration> {
+        self.current.as_ref()
+    }
+
+    pub fn status(&self) -> MagStatus {
+        self.status
+    }
+
+    pub fn counters(&self) -> CalCounters {
+        self.counters
+    }
+
+    pub fn scale_counts(&self) -> Option<f64> {
+        self.scale
+    }
+
+    pub fn field_strength(&self) -> f64 {
+        self.cfg.field_strength
+    }
+
+    pub fn quality(&self) -> Quality {
+        Quality {
+            coverage: self.coverage_fraction,
+            residual_pct: self.misfit_sq.map(|m| 100.0 * m.sqrt()),
+            change_deg: self.change_deg,
+            stage: self.stage,
+            heading_sigma_deg: self.sigma_deg,
+            noise_counts: self.noise_var().map(|v| v.map(f64::sqrt)),
+            disturbance: self.detector.state(),
+        }
+    }
+
+    /// Everything needed to continue after a restart.
+    pub fn snapshot(&self, device: &str, time: Timestamp) -> Option<state::CalState> {
+        Some(state::CalState {
+            format: state::FORMAT,
+            estimator: self.cfg.estimator,
+            device: device.to_string(),
+            saved: time.to_string(),
+            scale_counts: self.scale?,
+            field_strength: self.cfg.field_strength,
+            counters: self.counters,
+            calibration: self.current.as_ref().map(state::SavedCalibration::of),
+            stage: self.stage,
+            sigma_deg: self.sigma_deg.filter(|s| s.is_finite()),
+            trusted: self.trusted,
+            engine: match &self.engine {
+                Engine::Rls(r) => state::EngineState::of_rls(r),
+                Engine::Als(a) => state::EngineState::Als(a.clone()),
+            },
+            cells: self.coverage.to_rows(),
+            noise: self.noise.clone(),
+            detector: self.detector.clone(),
+            gyro_bias_dps: None,
+            mounting: None,
+        })
+    }
+
+    /// Continues from a saved state. Refused (with the reason) if it was
+    /// made by another estimator or format, or is not internally sound;
+    /// the calibrator is then unchanged.
+    pub fn restore(&mut self, st: &state::CalState) -> Result<(), String> {
+        if st.format != state::FORMAT {
+            return Err(format!(
+                "format {} (this build reads {})",
+                st.format,
+                state::FORMAT
+            ));
+        }
+        if st.estimator != self.cfg.estimator {
+            return Err(format!(
+                "made by estimator \"{}\", configured \"{}\"",
+                st.estimator.name(),
+                self.cfg.estimator.name()
+            ));
+        }
+        if !(st.scale_counts > 0.0) || !st.scale_counts.is_finite() || !(st.field_strength > 0.0) {
+            return Err("scale or field strength not positive".into());
+        }
+        let engine = match &st.engine {
+            state::EngineState::Rls {
+                settings,
+                xi,
+                p,
+                samples,
+            } => Engine::Rls(
+                state::EngineState::to_rls(settings, xi, p, *samples)
+                    .ok_or("rls arrays of the wrong size")?,
+            ),
+            state::EngineState::Als(a) if a.moments.is_finite() => Engine::Als(a.clone()),
+            state::EngineState::Als(_) => return Err("moments not finite".into()),
+        };
+        // M carries the output unit: rescale if the field strength changed
+        let unit = self.cfg.field_strength / st.field_strength;
+        let current = st.calibration.as_ref().map(|c| {
+            let mut c = c.to_calibration();
+            c.m *= unit;
+            c
+        });
+        if current.is_some_and(|c| !c.is_finite()) {
+            return Err("calibration not finite".into());
+        }
+        self.engine = engine;
+        self.scale = Some(st.scale_counts);
+        self.current = current;
+        self.counters = st.counters;
+        self.learned_at_tick = st.counters.learned;
+        self.stage = st.stage;
+        self.sigma_deg = st.sigma_deg;
+        self.trusted = st.trusted;
+        self.coverage = Coverage::from_rows(&st.cells);
+        self.noise = st.noise.clone();
+        self.detector = st.detector.clone();
+        self.history.clear();
+        self.last_tick = None;
+        Ok(())
+    }
+
+    /// The paper's recursion, when it is the estimator (tests, benchmarks).
+    pub fn rls(&self) -> Option<&PaperRls> {
+        match &self.engine {
+            Engine::Rls(r) => Some(r),
+            Engine::Als(_) => None,
+        }
+    }
+}
+
+/// The `rls` rule for "N": a valid calibration, enough of the sphere seen,
+/// a small misfit, and no direction moved over the stability window.
+pub fn judge_rls(cfg: &CalibratorConfig, q: &Quality) -> bool {
+    q.coverage >= cfg.min_coverage
+        && q.residual_pct.is_some_and(|r| r <= cfg.max_residual_pct)
+        && q.change_deg.is_some_and(|c| c <= cfg.max_change_deg)
+}
+
+#[cfg(test)]
+mod tests;
+
+/// Deterministic points spread evenly over the unit sphere (golden-angle
+/// spiral), for tests.
+#[cfg(test)]
+pub(crate) fn spiral(n: usize) -> impl Iterator<Item = Vector3<f64>> {
+    (0..n).map(move |i| {
+        let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+        let r = (1.0 - z * z).sqrt();
+        let phi = i as f64 * 2.399_963_229_728_653;
+        Vector3::new(r * phi.cos(), r * phi.sin(), z)
+    })
+}

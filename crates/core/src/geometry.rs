@@ -1,0 +1,54 @@
+//! The geometry every stage shares, at the ground floor: angle differences,
+//! heading from vectors, Euler angles of a rotation, and constants. Body
+//! frame x forward, y left, z up; earth frame east-north-up.
+
+use nalgebra::{Matrix3, Vector3};
+
+/// Standard gravity, m/s² (what 1 g means on the wire).
+pub const G_MS2: f64 = 9.806_65;
+
+/// `a - b` wrapped into [-180, 180), degrees.
+pub fn angle_diff_deg(a: f64, b: f64) -> f64 {
+    (a - b + 540.0).rem_euclid(360.0) - 180.0
+}
+
+/// `(roll, pitch)` in degrees; `None` in free fall or for non-finite input.
+pub fn roll_pitch_deg(accel_g: &Vector3<f64>) -> Option<(f64, f64)> {
+    let n = accel_g.norm();
+    if !(n > 1e-3) || !n.is_finite() {
+        return None;
+    }
+    let roll = accel_g.y.atan2(accel_g.z);
+    let pitch = accel_g.x.atan2(accel_g.y.hypot(accel_g.z));
+    Some((roll.to_degrees(), pitch.to_degrees()))
+}
+
+/// Tilt-compensated heading in [0, 360) and dip, both degrees, from the
+/// specific force (any units) and the calibrated field (any units).
+/// `None` when either is degenerate or the field is (nearly) vertical.
+pub fn heading_deg(accel: &Vector3<f64>, mag: &Vector3<f64>) -> Option<(f64, f64)> {
+    let up = accel.try_normalize(1e-9)?;
+    let east = mag.cross(&up);
+    if !(east.norm() > 1e-6 * mag.norm()) {
+        return None;
+    }
+    let north = up.cross(&east);
+    let h = east.x.atan2(north.x).to_degrees();
+    let heading = if h < 0.0 { h + 360.0 } else { h };
+    // rounding can give exactly 360.0 for -1e-15
+    let heading = if heading >= 360.0 { 0.0 } else { heading };
+    let dip = (-mag.dot(&up) / mag.norm()).asin().to_degrees();
+    Some((heading, dip))
+}
+
+/// Heading (clockwise from north, [0, 360)), pitch (nose up) and roll
+/// (right side down), degrees, of the rotation taking body axes (x forward,
+/// y left, z up) to east-north-up.
+pub fn heading_pitch_roll_deg(body_to_enu: &Matrix3<f64>) -> (f64, f64, f64) {
+    let r = body_to_enu;
+    let h = r[(0, 0)].atan2(r[(1, 0)]).to_degrees().rem_euclid(360.0);
+    let heading = if h >= 360.0 { 0.0 } else { h };
+    let pitch = r[(2, 0)].atan2(r[(2, 1)].hypot(r[(2, 2)])).to_degrees();
+    let roll = r[(2, 1)].atan2(r[(2, 2)]).to_degrees();
+    (heading, pitch, roll)
+}

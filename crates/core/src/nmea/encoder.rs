@@ -1,0 +1,157 @@
+//! From ATT records to NMEA bursts: what may be said, and how often.
+//!
+//! Takes the same [`Att`] values the JSON line is written from (already
+//! rounded), so NMEA says exactly what the JSON stream says, and per burst,
+//! in this order: `HDT` (true heading: `mag_st` "N" and the declination
+//! known), `HDM` and `HDG` (`mag_st` "N"), `ROT` (the record's `rot`, the
+//! attitude filter's rate of turn), `XDR` (pitch and roll). Rate-limited by
+//! *sample* time, so a replayed or fast-fed stream gives the same sentences:
+//! bursts keep a schedule of one per `1 / rate_hz`; a sample up to a tenth
+//! of a period early or up to a period late takes its slot (host-time jitter
+//! loses nothing), so the average never exceeds the rate. A gap, or time
+//! that goes backwards (a new module clock), restarts the schedule.
+
+use super::{hdg::hdg, hdm::hdm, hdt::hdt, rot, xdr::xdr, TALKER, XDR_TALKER};
+use crate::report::Att;
+
+/// What the encoder needs to know: how often, and whether `heading` is true.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EncoderConfig {
+    /// Most bursts per second of sample time.
+    pub rate_hz: f64,
+    /// Whether `heading` is true heading (a location or declination is set).
+    pub declination_known: bool,
+}
+
+/// The burst schedule and what may be said; one per output stream.
+#[derive(Clone, Debug)]
+pub struct Encoder {
+    period_us: i64,
+    next_due: Option<i64>,
+    declination_known: bool,
+}
+
+impl Encoder {
+    /// An encoder with no burst sent yet.
+    pub fn new(cfg: &EncoderConfig) -> Encoder {
+        Encoder {
+            period_us: (1e6 / cfg.rate_hz).round().max(1.0) as i64,
+            next_due: None,
+            declination_known: cfg.declination_known,
+        }
+    }
+
+    /// The burst for one ATT record, if one is due and there is anything to say.
+    pub fn on_att(&mut self, a: &Att) -> Option<String> {
+        let t = a.time.0;
+        let (p, tol) = (self.period_us, self.period_us / 10);
+        match self.next_due {
+            Some(d) if t < d - p => {}              // went backwards: restart
+            Some(d) if t <= d - tol => return None, // not due yet
+            _ => {}
+        }
+        self.next_due = Some(match self.next_due {
+            Some(d) if t >= d - p && t < d + p => d + p, // on the schedule
+            _ => t + p,                                  // first, after a gap, or restarted
+        });
+        let mut burst = String::with_capacity(200);
+        let mut add = |s: Option<String>| {
+            if let Some(s) = s {
+                burst.push_str(&s);
+            }
+        };
+        if a.mag_st == "N" {
+            if let (Some(h), true) = (a.heading, self.declination_known) {
+                add(hdt(TALKER, h));
+            }
+            if let Some(m) = a.mheading {
+                add(hdm(TALKER, m));
+                let var = a
+                    .heading
+                    .filter(|_| self.declination_known)
+                    .map(|h| crate::geometry::angle_diff_deg(h, m));
+                add(hdg(TALKER, m, var));
+            }
+        }
+        if let Some(r) = a.rot {
+            add(rot::rot(TALKER, r));
+        }
+        if let (Some(p), Some(r)) = (a.pitch, a.roll) {
+            add(xdr(XDR_TALKER, p, r));
+        }
+        (!burst.is_empty()).then_some(burst)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::time::Timestamp;
+
+    fn cfg(rate_hz: f64, declination_known: bool) -> EncoderConfig {
+        EncoderConfig {
+            rate_hz,
+            declination_known,
+        }
+    }
+
+    fn att(t_ms: i64, mag_st: &'static str) -> Att {
+        let t = Timestamp(1_767_225_600_000_000 + t_ms * 1000);
+        let mut a = Att::new("d".into(), t, mag_st);
+        a.set_angles(Some(274.07), Some(285.24), 5.21, -3.12, None);
+        a.rot = Some(-120.0);
+        a
+    }
+
+    #[test]
+    fn a_calibrated_burst_says_everything_in_order() {
+        let mut e = Encoder::new(&cfg(10.0, true));
+        let b = e.on_att(&att(0, "N")).unwrap();
+        assert_eq!(
+            b,
+            "$HCHDT,274.1,T*29\r\n$HCHDM,285.2,M*24\r\n$HCHDG,285.2,,,11.2,W*04\r\n$HCROT,-120.0,A*03\r\n$IIXDR,A,5.2,D,PTCH,A,-3.1,D,ROLL*74\r\n"
+        );
+    }
+
+    #[test]
+    fn nothing_like_a_heading_while_calibrating_or_without_declination() {
+        let mut e = Encoder::new(&cfg(10.0, true));
+        let b = e.on_att(&att(0, "C")).unwrap();
+        assert!(
+            !b.contains("HDT") && !b.contains("HDM") && !b.contains("HDG"),
+            "{b}"
+        );
+        assert!(b.contains("ROT") && b.contains("XDR"));
+        let mut e = Encoder::new(&cfg(10.0, false));
+        let b = e.on_att(&att(0, "N")).unwrap();
+        assert!(!b.contains("HDT"), "{b}");
+        assert!(b.contains("$HCHDG,285.2,,,,*4F\r\n"), "{b}");
+        // a record with no heading, no rates and no tilt says nothing
+        let mut bare = att(1000, "N");
+        bare.heading = None;
+        bare.mheading = None;
+        bare.rot = None;
+        bare.pitch = None;
+        assert_eq!(e.on_att(&bare), None);
+    }
+
+    #[test]
+    fn rate_limited_by_sample_time() {
+        // 100 Hz samples, 10 Hz sentences: every tenth
+        let mut e = Encoder::new(&cfg(10.0, true));
+        let sent: Vec<i64> = (0..100)
+            .map(|k| k * 10)
+            .filter(|&t| e.on_att(&att(t, "N")).is_some())
+            .collect();
+        assert_eq!(sent, (0..10).map(|k| k * 100).collect::<Vec<_>>());
+        // jittered 10 Hz samples at a 10 Hz limit: none lost
+        let mut e = Encoder::new(&cfg(10.0, true));
+        let n = (0..100)
+            .map(|k| k * 100 + if k % 2 == 0 { 3 } else { -3 })
+            .filter(|&t| e.on_att(&att(t, "N")).is_some())
+            .count();
+        assert_eq!(n, 100);
+        // time going backwards restarts the schedule instead of going quiet
+        assert!(e.on_att(&att(-50_000, "N")).is_some());
+    }
+}

@@ -1,0 +1,125 @@
+//! The attitude benchmark: heading, pitch and roll errors of each attitude
+//! mode on the driving scenarios (after a restored calibration, as a car
+//! runs) and on the paper's and the tumbling scenarios (which must not get
+//! worse than tilt-only).
+
+use super::run::run_scenario;
+use crate::eval::ErrorStats;
+use crate::sim::Scenario;
+use headingd_core::attitude::Mode;
+use headingd_core::calib::EstimatorKind;
+use std::fmt::Write;
+
+#[derive(Clone, Debug)]
+pub struct AttCase {
+    pub label: &'static str,
+    pub scenario: Scenario,
+    pub before: Option<Scenario>,
+    /// Errors are counted from this time on (s).
+    pub from_s: f64,
+}
+
+pub fn cases() -> Vec<AttCase> {
+    vec![
+        AttCase {
+            label: "drive, restored calibration",
+            scenario: Scenario::drive(),
+            before: Some(Scenario::aniso()),
+            from_s: 0.0,
+        },
+        AttCase {
+            label: "drive with vibration, restored",
+            scenario: Scenario::drive_rough(),
+            before: Some(Scenario::aniso()),
+            from_s: 0.0,
+        },
+        AttCase {
+            label: "paper (after 40 s)",
+            scenario: Scenario::paper(),
+            before: None,
+            from_s: 40.0,
+        },
+        AttCase {
+            label: "tumble (after 40 s)",
+            scenario: Scenario::tumble(),
+            before: None,
+            from_s: 40.0,
+        },
+    ]
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct AttRow {
+    pub case: String,
+    pub mode: String,
+    pub heading: Vec<ErrorStats>,
+    pub pitch: Vec<ErrorStats>,
+    pub roll: Vec<ErrorStats>,
+}
+
+fn stats(errs: &[Option<f64>], t: &[(f64, Option<f64>)], from_s: f64) -> ErrorStats {
+    ErrorStats::of(
+        errs.iter()
+            .zip(t)
+            .filter(|(_, p)| p.0 >= from_s)
+            .map(|(e, _)| e.unwrap_or(180.0)),
+    )
+}
+
+pub fn run_all(seeds: u64) -> Vec<AttRow> {
+    let mut rows = Vec::new();
+    for c in cases() {
+        for mode in [Mode::Tilt, Mode::Ahrs] {
+            let mut row = AttRow {
+                case: c.label.to_string(),
+                mode: match mode {
+                    Mode::Tilt => "tilt (accelerometer only)".into(),
+                    Mode::Ahrs => "ahrs (car model)".into(),
+                },
+                ..AttRow::default()
+            };
+            for seed in 1..=seeds {
+                let st = c.before.as_ref().and_then(|b| {
+                    run_scenario(b, seed + 1000, EstimatorKind::Als, Mode::Tilt, None).state
+                });
+                let o = run_scenario(&c.scenario, seed, EstimatorKind::Als, mode, st.as_ref());
+                let heading: Vec<Option<f64>> = o.track.iter().map(|p| p.1).collect();
+                row.heading.push(stats(&heading, &o.track, c.from_s));
+                row.pitch.push(stats(&o.pitch_err, &o.track, c.from_s));
+                row.roll.push(stats(&o.roll_err, &o.track, c.from_s));
+            }
+            rows.push(row);
+        }
+    }
+    rows
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+pub fn markdown(rows: &[AttRow], seeds: u64) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "| scenario | attitude | heading RMS | heading max | pitch RMS | roll RMS | pitch/roll max |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    for r in rows {
+        let max = |v: &[ErrorStats]| v.iter().map(|e| e.max).fold(0.0, f64::max);
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} |",
+            r.case,
+            r.mode,
+            median(r.heading.iter().map(|e| e.rms).collect()),
+            max(&r.heading),
+            median(r.pitch.iter().map(|e| e.rms).collect()),
+            median(r.roll.iter().map(|e| e.rms).collect()),
+            max(&r.pitch).max(max(&r.roll)),
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nDegrees against the simulator's truth; RMS medians over {seeds} seeds, max over all seeds. The drives start from the calibration an `aniso` run left (the daemon's own, not the true one)."
+    );
+    s
+}

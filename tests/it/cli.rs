@@ -1,0 +1,229 @@
+//! The binary as users and scripts run it.
+
+use std::io::{BufRead, BufReader};
+use std::process::{Command, Stdio};
+
+fn headingd() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_headingd"))
+}
+
+fn tmp(tag: &str) -> headingd::harness::TempDir {
+    headingd::harness::TempDir::new(tag).unwrap()
+}
+
+#[test]
+fn a_bad_config_is_refused_naming_the_key() {
+    let d = tmp("cli-config");
+    for (text, key) in [
+        ("[device]\nbaudrate = 9600\n", "baudrate"),
+        ("[device]\nbaud = \"fast\"\n", "baud"),
+        (
+            "[magnetometer.rls]\nforgetting = 2.0\n",
+            "magnetometer.rls.forgetting",
+        ),
+    ] {
+        let f = d.0.join("bad.toml");
+        std::fs::write(&f, text).unwrap();
+        let out = headingd()
+            .args(["run", "--config"])
+            .arg(&f)
+            .output()
+            .unwrap();
+        assert!(!out.status.success(), "accepted: {text}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(key), "message does not name {key}: {err}");
+    }
+}
+
+#[test]
+fn sim_to_file_then_replay_gives_one_att_per_sample() {
+    let d = tmp("cli-replay");
+    let bin = d.0.join("paper.bin");
+    let truth = d.0.join("paper.truth");
+    let st = headingd()
+        .args(["sim", "--scenario", "tumble", "--speed", "0", "--output"])
+        .arg(&bin)
+        .arg("--truth")
+        .arg(&truth)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    assert_eq!(std::fs::metadata(&bin).unwrap().len(), 2000 * 55);
+    let out = headingd().arg("replay").arg(&bin).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let truth = std::fs::read_to_string(&truth).unwrap();
+    let att: Vec<serde_json::Value> = text
+        .lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+        .filter(|v| v["class"] == "ATT")
+        .collect();
+    let truth: Vec<serde_json::Value> = truth
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(att.len(), truth.len());
+    for (a, t) in att.iter().zip(&truth) {
+        assert_eq!(a["time"], t["time"]);
+    }
+    // the last sample is calibrated and close to the truth
+    let (a, t) = (att.last().unwrap(), truth.last().unwrap());
+    let e = headingd_core::geometry::angle_diff_deg(
+        a["mheading"].as_f64().unwrap(),
+        t["mheading"].as_f64().unwrap(),
+    );
+    assert!(e.abs() < 1.5, "final error {e}");
+    assert_eq!(a["mag_st"], "N");
+}
+
+#[test]
+fn demo_runs_and_prints_the_papers_table() {
+    let out = headingd().args(["demo", "--speed", "0"]).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains("Table 2"), "{text}");
+    assert!(
+        text.contains("2000 ATT for 2000 samples (0 unmatched)"),
+        "{text}"
+    );
+}
+
+#[test]
+fn daemon_binary_serves_a_pty_and_stops_cleanly_on_sigterm() {
+    let d = tmp("cli-run");
+    let mut link = headingd_lab::sim::link::PtyLink::open(Some(&d.0.join("imu0"))).unwrap();
+    let sock = d.0.join("s.sock");
+    let state = d.0.join("calibration.json");
+    let mut child = headingd()
+        .args(["run", "--device"])
+        .arg(link.path())
+        .arg("--socket")
+        .arg(&sock)
+        .arg("--state-file")
+        .arg(&state)
+        .args(["--baud", "115200"])
+        .env("RUST_LOG", "info")
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait for the daemon to say it serves (a message, not a sleep).
+    let mut err = BufReader::new(child.stderr.take().unwrap());
+    let mut line = String::new();
+    loop {
+        line.clear();
+        assert!(
+            err.read_line(&mut line).unwrap() > 0,
+            "daemon exited before serving"
+        );
+        if line.contains("headingd serving") {
+            break;
+        }
+    }
+    let sc = headingd_lab::sim::Scenario::tumble();
+    let sim = headingd_lab::sim::generate(&sc, 1);
+    let n_feed = 400;
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .unwrap();
+    rt.block_on(async {
+        let mut c = headingd::client::Client::connect(&sock).await.unwrap();
+        let v = c
+            .next(std::time::Duration::from_secs(5))
+            .await
+            .unwrap()
+            .unwrap();
+        assert_eq!(v["class"], "VERSION");
+        let scales = headingd_core::protocol::witmotion::Scales::default();
+        let cycles = headingd::harness::encode_cycles(&sc, &sim[..n_feed], &scales);
+        let w = headingd::harness::Writer::start(&mut link, cycles, 0.0).unwrap();
+        let mut n = 0;
+        while n < n_feed {
+            let v = c
+                .next(std::time::Duration::from_secs(10))
+                .await
+                .unwrap()
+                .unwrap();
+            if v["class"] == "ATT" {
+                assert_eq!(v["time"], sim[n].time.to_string());
+                n += 1;
+            }
+        }
+        w.finish().unwrap();
+    });
+    // SIGTERM: exit 0, socket removed, calibration saved
+    unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
+    let st = child.wait().unwrap();
+    assert!(st.success(), "exit status {st:?}");
+    assert!(!sock.exists());
+    let out = headingd()
+        .args(["calibration", "show", "--state-file"])
+        .arg(&state)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.contains("estimator        als") && text.contains("learned"),
+        "{text}"
+    );
+    let out = headingd()
+        .args(["calibration", "reset", "--state-file"])
+        .arg(&state)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert!(!state.exists());
+    let out = headingd()
+        .args(["calibration", "show", "--state-file"])
+        .arg(&state)
+        .output()
+        .unwrap();
+    assert!(!out.status.success(), "show without a file must fail");
+}
+
+#[test]
+fn sigkill_during_saves_never_leaves_a_broken_state_file() {
+    use std::io::Read;
+    let d = tmp("cli-kill");
+    let state = d.0.join("calibration.json");
+    let mut rng = headingd_core::rng::Rng::new(42);
+    let mut seen = std::collections::HashSet::new();
+    for round in 0..100 {
+        let mut child = headingd()
+            .args(["calibration", "save-loop", "--state-file"])
+            .arg(&state)
+            .stdout(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // wait until it is saving (a message), then kill it at a random
+        // moment within the next 20 ms: the randomness is the point here
+        let mut buf = [0u8; 7];
+        child.stdout.take().unwrap().read_exact(&mut buf).unwrap();
+        assert_eq!(&buf, b"saving\n");
+        std::thread::sleep(std::time::Duration::from_micros(
+            (rng.uniform() * 20_000.0) as u64,
+        ));
+        unsafe { libc::kill(child.id() as i32, libc::SIGKILL) };
+        child.wait().unwrap();
+        // whatever moment it died at, the file is one whole state
+        let text = std::fs::read(&state).unwrap_or_else(|e| panic!("round {round}: {e}"));
+        let st: headingd_core::calib::state::CalState = serde_json::from_slice(&text)
+            .unwrap_or_else(|e| panic!("round {round}: corrupt state file: {e}"));
+        seen.insert(st.counters.learned);
+    }
+    // both versions were caught at some point (the kills did land mid-loop)
+    assert_eq!(seen.len(), 2, "only saw {seen:?}");
+}

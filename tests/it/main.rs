@@ -1,0 +1,36 @@
+//! The integration tests: one binary, shared support, real parts (a pty,
+//! real sockets and files, the real binary and the real programs on the
+//! other end). Helpers: [`support`] (a daemon on a pty, clients, children
+//! that die with the test) and [`common`] (scenario runs and assertions).
+
+// `!(x > 0.0)` is how these tests refuse NaN along with non-positive values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+mod attitude;
+mod baud_auto;
+mod calibration;
+mod capture;
+mod churn;
+mod cli;
+mod client_limits;
+mod clients;
+mod common;
+mod config_ecosystem;
+mod config_file;
+mod decoder_garbage;
+mod decoder_props;
+mod end_to_end;
+mod estimator_guard;
+mod faults;
+mod golden;
+mod gpsd;
+mod mounting;
+mod nmea;
+mod pacing;
+mod protocols;
+mod service;
+mod support;
+mod tools;
+mod true_heading;
+mod unplug;
+mod witmotion_setup;

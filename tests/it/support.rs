@@ -1,0 +1,109 @@
+//! Helpers for the ecosystem tests (#5): a daemon on a pty with any
+//! protocol, and clients that collect what it says.
+
+use headingd::client::Client;
+use headingd::config::Config;
+use headingd::daemon::DaemonHandle;
+use headingd::harness::{scenario_config, TempDir, Writer};
+use headingd_core::protocol::witmotion::Scales;
+use headingd_core::protocol::Protocol;
+use headingd_lab::sim::link::PtyLink;
+use headingd_lab::sim::{emit, Scenario, SimSample};
+use serde_json::Value;
+use std::time::Duration;
+
+pub fn runtime() -> tokio::runtime::Runtime {
+    tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .expect("tokio runtime")
+}
+
+/// The daemon serving a pty, with its configuration.
+pub struct Live {
+    pub link: PtyLink,
+    pub cfg: Config,
+    pub daemon: DaemonHandle,
+    pub _dir: TempDir,
+}
+
+/// Starts the daemon on a fresh pty; `tweak` adjusts the configuration.
+pub fn start(sc: &Scenario, tag: &str, tweak: impl FnOnce(&mut Config)) -> Live {
+    let dir = TempDir::new(tag).unwrap();
+    let link = PtyLink::open(Some(&dir.0.join("imu0"))).unwrap();
+    let mut cfg = scenario_config(sc, link.path(), &dir.0);
+    tweak(&mut cfg);
+    let daemon = DaemonHandle::start(cfg.clone()).unwrap();
+    Live {
+        link,
+        cfg,
+        daemon,
+        _dir: dir,
+    }
+}
+
+/// A client past its VERSION line (and whatever else comes first).
+pub async fn client(cfg: &Config) -> Client {
+    let mut c = Client::connect(&cfg.socket).await.unwrap();
+    let v = c.next(Duration::from_secs(5)).await.unwrap().unwrap();
+    assert_eq!(v["class"], "VERSION");
+    c
+}
+
+/// Writes `sim` in `protocol` into the pty at `speed` × real time.
+pub fn feed(
+    link: &mut PtyLink,
+    protocol: Protocol,
+    sc: &Scenario,
+    sim: &[SimSample],
+    speed: f64,
+) -> Writer {
+    let cycles = emit::encode_cycles_as(protocol, sc, sim, &Scales::default());
+    Writer::start(link, cycles, speed).unwrap()
+}
+
+/// Reads until `n` ATT records arrived; returns them and the CAL records.
+pub async fn collect(c: &mut Client, n: usize) -> (Vec<Value>, Vec<Value>) {
+    let (mut att, mut cal) = (Vec::with_capacity(n), Vec::new());
+    while att.len() < n {
+        let v = c
+            .next(Duration::from_secs(20))
+            .await
+            .expect("a record in time")
+            .expect("the connection open");
+        match v["class"].as_str() {
+            Some("ATT") => att.push(v),
+            Some("CAL") => cal.push(v),
+            _ => {}
+        }
+    }
+    (att, cal)
+}
+
+pub fn f(v: &Value, k: &str) -> Option<f64> {
+    v.get(k).and_then(Value::as_f64)
+}
+
+/// Waits until `cond` holds, checking every 10 ms, for at most `limit`:
+/// for conditions the daemon reports only as counters (a client accepted).
+pub async fn until(limit: Duration, what: &str, mut cond: impl FnMut() -> bool) {
+    let deadline = tokio::time::Instant::now() + limit;
+    while !cond() {
+        assert!(
+            tokio::time::Instant::now() < deadline,
+            "timed out waiting for {what}"
+        );
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+}
+
+/// Checks one NMEA sentence's framing; returns its fields (talker+kind first).
+pub fn nmea_fields(s: &str) -> Vec<String> {
+    assert!(s.len() <= 82, "longer than 82 characters: {s:?}");
+    assert!(s.starts_with('$') && s.ends_with("\r\n"), "framing: {s:?}");
+    let (body, sum) = s[1..s.len() - 2].split_once('*').expect("a checksum");
+    let x = body.bytes().fold(0u8, |x, b| x ^ b);
+    assert_eq!(format!("{x:02X}"), sum, "checksum of {s:?}");
+    body.split(',').map(str::to_string).collect()
+}
