@@ -92,11 +92,20 @@ fn save_loop(p: &std::path::Path) -> Result<(), String> {
             c.snapshot("save-loop", Timestamp(0)).ok_or("no state")
         })
         .collect::<Result<_, _>>()?;
-    println!("saving");
+    // the two versions it alternates between, by their learned counts
+    println!(
+        "saving {} {}",
+        states[0].counters.learned, states[1].counters.learned
+    );
     let _ = std::io::Write::flush(&mut std::io::stdout());
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
     loop {
         for st in &states {
             statefile::save(p, st).map_err(|e| format!("{}: {e}", p.display()))?;
+            // one line per whole save, so a test can tell how far it got
+            let _ = writeln!(out, "saved {}", st.counters.learned);
+            let _ = std::io::Write::flush(&mut out);
         }
     }
 }

@@ -8,7 +8,6 @@ use headingd_core::protocol::Protocol;
 use headingd_lab::sim::{generate, Scenario};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 /// `headingd replay` with the scenario's configuration (field unit and
 /// declination as the live daemon had them).
@@ -29,7 +28,7 @@ fn replay_with(files: &[PathBuf], sc: &Scenario, extra: &str) -> Vec<Value> {
         ),
     )
     .unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_headingd"))
+    let out = crate::support::command(env!("CARGO_BIN_EXE_headingd"))
         .arg("replay")
         .arg("--config")
         .arg(&cfg)
@@ -213,7 +212,7 @@ fn sim_writes_each_protocol_and_replay_reads_it() {
     let d = headingd::harness::TempDir::new("cap-sim").unwrap();
     for p in Protocol::ALL {
         let f = d.0.join(format!("{}.bin", p.name()));
-        let st = Command::new(env!("CARGO_BIN_EXE_headingd"))
+        let st = crate::support::command(env!("CARGO_BIN_EXE_headingd"))
             .args([
                 "sim",
                 "--scenario",
@@ -234,7 +233,7 @@ fn sim_writes_each_protocol_and_replay_reads_it() {
             "[device]\nprotocol = \"auto\"\nmounting = \"y-forward,z-up\"\n[attitude]\nmode = \"tilt\"\n",
         )
         .unwrap();
-        let out = Command::new(env!("CARGO_BIN_EXE_headingd"))
+        let out = crate::support::command(env!("CARGO_BIN_EXE_headingd"))
             .args(["replay", "--config"])
             .arg(&cfg)
             .arg(&f)

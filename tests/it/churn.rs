@@ -1,6 +1,6 @@
 //! 10,000 clients connect, read their greeting and go, while the sensor
-//! streams: descriptors and memory come back to baseline. Alone in its
-//! binary so that no other test's descriptors are counted.
+//! streams: descriptors and memory come back to baseline. Run alone in a
+//! process of its own so that no other test's descriptors are counted.
 
 use crate::common;
 
@@ -18,6 +18,11 @@ const CLIENTS: usize = 10_000;
 
 #[test]
 fn ten_thousand_connects_leave_no_descriptor_and_no_memory_behind() {
+    if !crate::support::alone_in_a_process(
+        "churn::ten_thousand_connects_leave_no_descriptor_and_no_memory_behind",
+    ) {
+        return;
+    }
     common::runtime().block_on(async {
         let sc = Scenario::tumble();
         let dir = TempDir::new("churn").unwrap();

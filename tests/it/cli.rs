@@ -4,7 +4,7 @@ use std::io::{BufRead, BufReader};
 use std::process::{Command, Stdio};
 
 fn headingd() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_headingd"))
+    crate::support::command(env!("CARGO_BIN_EXE_headingd"))
 }
 
 fn tmp(tag: &str) -> headingd::harness::TempDir {
@@ -102,7 +102,7 @@ fn daemon_binary_serves_a_pty_and_stops_cleanly_on_sigterm() {
     let mut link = headingd_lab::sim::link::PtyLink::open(Some(&d.0.join("imu0"))).unwrap();
     let sock = d.0.join("s.sock");
     let state = d.0.join("calibration.json");
-    let mut child = headingd()
+    let child = headingd()
         .args(["run", "--device"])
         .arg(link.path())
         .arg("--socket")
@@ -114,6 +114,7 @@ fn daemon_binary_serves_a_pty_and_stops_cleanly_on_sigterm() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
+    let mut child = crate::support::KillOnDrop(child);
     // Wait for the daemon to say it serves (a message, not a sleep).
     let mut err = BufReader::new(child.stderr.take().unwrap());
     let mut line = String::new();
@@ -145,18 +146,27 @@ fn daemon_binary_serves_a_pty_and_stops_cleanly_on_sigterm() {
         let scales = headingd_core::protocol::witmotion::Scales::default();
         let cycles = headingd::harness::encode_cycles(&sc, &sim[..n_feed], &scales);
         let w = headingd::harness::Writer::start(&mut link, cycles, 0.0).unwrap();
-        let mut n = 0;
-        while n < n_feed {
+        // every ATT is one of the fed samples, in order, up to the last one;
+        // a cycle cut by a scheduling stall on a loaded machine may be
+        // dropped (that is the stale rule), so the count has a margin
+        let times: Vec<String> = sim[..n_feed].iter().map(|s| s.time.to_string()).collect();
+        let (mut next, mut got) = (0, 0);
+        while next < n_feed {
             let v = c
                 .next(std::time::Duration::from_secs(10))
                 .await
                 .unwrap()
                 .unwrap();
             if v["class"] == "ATT" {
-                assert_eq!(v["time"], sim[n].time.to_string());
-                n += 1;
+                let at = times[next..]
+                    .iter()
+                    .position(|t| v["time"] == t.as_str())
+                    .unwrap_or_else(|| panic!("ATT out of order or unknown: {v}"));
+                next += at + 1;
+                got += 1;
             }
         }
+        assert!(got >= n_feed * 9 / 10, "{got} of {n_feed} ATT records");
         w.finish().unwrap();
     });
     // SIGTERM: exit 0, socket removed, calibration saved
@@ -202,26 +212,60 @@ fn sigkill_during_saves_never_leaves_a_broken_state_file() {
     let mut rng = headingd_core::rng::Rng::new(42);
     let mut seen = std::collections::HashSet::new();
     for round in 0..100 {
-        let mut child = headingd()
+        let _ = std::fs::remove_file(&state);
+        let child = headingd()
             .args(["calibration", "save-loop", "--state-file"])
             .arg(&state)
             .stdout(Stdio::piped())
             .spawn()
             .unwrap();
-        // wait until it is saving (a message), then kill it at a random
+        let mut child = crate::support::KillOnDrop(child);
+        // wait until one save is whole (a message), then kill it at a random
         // moment within the next 20 ms: the randomness is the point here
-        let mut buf = [0u8; 7];
-        child.stdout.take().unwrap().read_exact(&mut buf).unwrap();
-        assert_eq!(&buf, b"saving\n");
+        let mut out = BufReader::new(child.stdout.take().unwrap());
+        let mut line = String::new();
+        line.clear();
+        out.read_line(&mut line).unwrap();
+        let versions: Vec<u64> = line
+            .strip_prefix("saving ")
+            .unwrap_or_else(|| panic!("round {round}: {line:?}"))
+            .split_whitespace()
+            .map(|v| v.parse().unwrap())
+            .collect();
+        assert_eq!(versions.len(), 2, "round {round}: {line:?}");
+        let mut reported = Vec::new();
+        line.clear();
+        out.read_line(&mut line).unwrap();
+        reported.push(line.clone());
         std::thread::sleep(std::time::Duration::from_micros(
             (rng.uniform() * 20_000.0) as u64,
         ));
         unsafe { libc::kill(child.id() as i32, libc::SIGKILL) };
         child.wait().unwrap();
-        // whatever moment it died at, the file is one whole state
+        let mut rest = String::new();
+        out.read_to_string(&mut rest).unwrap();
+        reported.extend(rest.lines().map(|l| format!("{l}\n")));
+        let learned: Vec<u64> = reported
+            .iter()
+            .filter_map(|l| l.strip_prefix("saved ")?.trim().parse().ok())
+            .collect();
+        assert_eq!(learned.len(), reported.len(), "round {round}: {reported:?}");
+        // whatever moment it died at, the file is one whole state: the last
+        // save it reported, or the next one (renamed, not yet reported)
         let text = std::fs::read(&state).unwrap_or_else(|e| panic!("round {round}: {e}"));
         let st: headingd_core::calib::state::CalState = serde_json::from_slice(&text)
             .unwrap_or_else(|e| panic!("round {round}: corrupt state file: {e}"));
+        let last = *learned.last().unwrap();
+        let other = if last == versions[0] {
+            versions[1]
+        } else {
+            versions[0]
+        };
+        assert!(
+            st.counters.learned == last || st.counters.learned == other,
+            "round {round}: last reported save {last}, the file holds {}",
+            st.counters.learned
+        );
         seen.insert(st.counters.learned);
     }
     // both versions were caught at some point (the kills did land mid-loop)

@@ -22,7 +22,6 @@ use headingd_core::protocol::{Protocol, ProtocolSetting};
 use headingd_lab::sim::{emit, generate, Scenario};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data");
 
@@ -65,7 +64,7 @@ fn path(name: &str, ext: &str) -> PathBuf {
 
 /// The replay's records, `device` removed, one JSON value per line.
 fn replay(name: &str) -> Vec<Value> {
-    let out = Command::new(env!("CARGO_BIN_EXE_headingd"))
+    let out = crate::support::command(env!("CARGO_BIN_EXE_headingd"))
         .args(["replay", "--config"])
         .arg(path("golden", "toml"))
         .arg(path(name, "hdc"))

@@ -9,7 +9,7 @@ use crate::support;
 use headingd::config::NmeaOutput;
 use headingd_core::protocol::Protocol;
 use headingd_lab::sim::{generate, Scenario};
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Stdio};
 use std::sync::atomic::Ordering;
 use std::time::Duration;
 use tokio::io::{AsyncBufReadExt, AsyncWriteExt, BufReader};
@@ -30,7 +30,7 @@ fn gpsd_path() -> Option<String> {
         .into_iter()
         .map(str::to_string)
         .find(|g| {
-            Command::new(g)
+            crate::support::command(g)
                 .arg("-V")
                 .stdout(Stdio::null())
                 .stderr(Stdio::null())
@@ -81,7 +81,7 @@ fn gpsd_reports_our_hdt_as_att_heading() {
         });
         let port = free_port();
         let _gpsd = Gpsd(
-            Command::new(&gpsd)
+            crate::support::command(&gpsd)
                 .args(["-N", "-n", "-b", "-S", &port.to_string()])
                 .arg(format!("tcp://{addr}"))
                 .stdout(Stdio::null())

@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 const T: Duration = Duration::from_secs(10);
 
 fn headingd() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_headingd"))
+    crate::support::command(env!("CARGO_BIN_EXE_headingd"))
 }
 
 /// The daemon binary with its log lines collected by a thread.

@@ -107,3 +107,68 @@ pub fn nmea_fields(s: &str) -> Vec<String> {
     assert_eq!(format!("{x:02X}"), sum, "checksum of {s:?}");
     body.split(',').map(str::to_string).collect()
 }
+
+/// Runs the test `name` (its full path, `module::test`) alone in a child
+/// process of this binary, for figures that belong to the whole process
+/// (descriptors, threads, memory) and that other tests running beside it in
+/// this binary would disturb. Returns `true` in that child, where the caller
+/// does the work, and `false` in the parent once the child passed.
+pub fn alone_in_a_process(name: &str) -> bool {
+    const MARK: &str = "HEADINGD_TEST_ALONE";
+    if std::env::var(MARK).is_ok_and(|v| v == name) {
+        return true;
+    }
+    let out = command(std::env::current_exe().expect("the test binary"))
+        .args([name, "--exact", "--test-threads=1", "--nocapture"])
+        .env(MARK, name)
+        .output()
+        .expect("the test binary runs");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success() && text.contains("1 passed"),
+        "{name} alone: {:?}\n{text}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    false
+}
+
+/// A command whose process is killed when the test's thread that started
+/// it ends (PR_SET_PDEATHSIG), so a failing or killed test leaves no child
+/// behind holding a pipe or a port.
+pub fn command(program: impl AsRef<std::ffi::OsStr>) -> std::process::Command {
+    use std::os::unix::process::CommandExt;
+    let mut c = std::process::Command::new(program);
+    // SAFETY: prctl is async-signal-safe and touches only this child.
+    unsafe {
+        c.pre_exec(|| {
+            libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL);
+            Ok(())
+        });
+    }
+    c
+}
+
+/// A child process killed (and reaped) when this value is dropped: on
+/// success, on failure and on panic alike.
+pub struct KillOnDrop(pub std::process::Child);
+
+impl Drop for KillOnDrop {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+impl std::ops::Deref for KillOnDrop {
+    type Target = std::process::Child;
+    fn deref(&self) -> &std::process::Child {
+        &self.0
+    }
+}
+
+impl std::ops::DerefMut for KillOnDrop {
+    fn deref_mut(&mut self) -> &mut std::process::Child {
+        &mut self.0
+    }
+}

@@ -9,7 +9,7 @@ use std::io::{BufRead, BufReader};
 use std::process::{Command, Stdio};
 
 fn headingd() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_headingd"))
+    crate::support::command(env!("CARGO_BIN_EXE_headingd"))
 }
 
 #[test]
@@ -54,12 +54,14 @@ fn status_and_watch_describe_a_live_daemon() {
         // watch into a pipe: one compact line per second of sample time
         let sock = live.cfg.socket.clone();
         let lines = tokio::task::spawn_blocking(move || {
-            let mut child = headingd()
-                .args(["watch", "--socket"])
-                .arg(&sock)
-                .stdout(Stdio::piped())
-                .spawn()
-                .unwrap();
+            let mut child = crate::support::KillOnDrop(
+                headingd()
+                    .args(["watch", "--socket"])
+                    .arg(&sock)
+                    .stdout(Stdio::piped())
+                    .spawn()
+                    .unwrap(),
+            );
             let mut r = BufReader::new(child.stdout.take().unwrap());
             let mut lines = Vec::new();
             let mut l = String::new();

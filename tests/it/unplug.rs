@@ -2,8 +2,8 @@
 //! loose: the pty master is closed (the reader gets EIO/EOF exactly as on a
 //! USB unplug) and a new pty pair appears behind the same symlink. The same
 //! client connection sees every sample of every plug-in, descriptors and
-//! threads come back to baseline each time. Alone in its binary so that no
-//! other test's descriptors are counted.
+//! threads come back to baseline each time. Run alone in a process of its
+//! own so that no other test's descriptors are counted.
 
 use crate::common;
 
@@ -21,6 +21,11 @@ const PER_PLUG: usize = 10;
 
 #[test]
 fn twenty_unplugs_keep_the_client_and_the_calibration_and_leak_nothing() {
+    if !crate::support::alone_in_a_process(
+        "unplug::twenty_unplugs_keep_the_client_and_the_calibration_and_leak_nothing",
+    ) {
+        return;
+    }
     common::runtime().block_on(async {
         let sc = Scenario::tumble();
         let dir = TempDir::new("unplug").unwrap();
