@@ -87,7 +87,9 @@ pub enum Declination {
     Fixed(f64),
     /// The model at a place; cache of (UTC day number, value).
     Model {
+        /// The place the model is evaluated at.
         at: Location,
+        /// The last (UTC day number, declination) computed, reused within the day.
         cache: Option<(i64, Option<f64>)>,
     },
 }
@@ -95,6 +97,7 @@ pub enum Declination {
 const DAY_US: i64 = 86_400_000_000;
 
 impl Declination {
+    /// The model at `at`, computed when first asked for a date.
     pub fn model(at: Location) -> Declination {
         Declination::Model { at, cache: None }
     }

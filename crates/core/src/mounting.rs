@@ -12,6 +12,7 @@
 use crate::sample::Sample;
 use nalgebra::{Matrix3, Vector3};
 
+/// The rotation from the sensor's axes to the body frame (x forward, y left, z up).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Mounting {
     body_from_sensor: Matrix3<f64>,
@@ -49,12 +50,14 @@ fn axis(word: &str) -> Option<usize> {
 }
 
 impl Mounting {
+    /// Sensor axes are body axes.
     pub fn identity() -> Mounting {
         Mounting {
             body_from_sensor: Matrix3::identity(),
         }
     }
 
+    /// Whether this is the identity (no rotation applied).
     pub fn is_identity(&self) -> bool {
         self.body_from_sensor == Matrix3::identity()
     }
@@ -117,6 +120,7 @@ impl Mounting {
         })
     }
 
+    /// A mounting from the rows of a rotation matrix (body from sensor); refused, with the reason, unless it is a proper rotation.
     pub fn from_rows(rows: [[f64; 3]; 3]) -> Result<Mounting, String> {
         Mounting::from_matrix(Matrix3::from_fn(|r, c| rows[r][c]))
     }

@@ -23,14 +23,17 @@ use std::sync::Arc;
 pub struct CoreConfig {
     /// Reported as `device` in every record.
     pub device: Arc<str>,
+    /// Full-scale ranges of the WitMotion module (its packets carry fractions of them).
     pub scales: Scales,
     /// Which module family the bytes are, or `auto`.
     pub protocol: ProtocolSetting,
+    /// The magnetometer calibrator's settings.
     pub calibrator: CalibratorConfig,
     /// Added to the magnetic heading to give the true heading, degrees east.
     pub declination_deg: f64,
     /// The module's output rate: the time step when it sends no time.
     pub rate_hz: f64,
+    /// Which attitude engine, and its settings.
     pub attitude: AttitudeConfig,
     /// Sensor-to-body rotation, applied before calibration and attitude.
     pub mounting: crate::mounting::Mounting,
@@ -61,13 +64,17 @@ impl Default for CoreConfig {
 /// Counters of the whole core, for status reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct CoreCounters {
+    /// What the frame decoder counted (frames, dropped bytes by reason).
     pub decode: DecodeCounters,
+    /// Samples made from the frames.
     pub samples: u64,
+    /// Output cycles that carried no usable field.
     pub empty_cycles: u64,
     /// Sample fields removed as implausible (NaN, infinite, out of range).
     pub implausible_values: u64,
 }
 
+/// The pure core: bytes and the host time they were read at go in, records come out.
 pub struct Pipeline {
     cfg: CoreConfig,
     decoder: ModuleDecoder,
@@ -97,6 +104,7 @@ fn quiet_accel(s: &Sample) -> Option<nalgebra::Vector3<f64>> {
 const CAL_INTERVAL_S: f64 = 1.0;
 
 impl Pipeline {
+    /// A pipeline with nothing learned yet.
     pub fn new(cfg: CoreConfig) -> Pipeline {
         Pipeline {
             calibrator: Calibrator::new(cfg.calibrator.clone()),
@@ -260,10 +268,12 @@ impl Pipeline {
         Ok(())
     }
 
+    /// The calibrator, for its status, counters and state.
     pub fn calibrator(&self) -> &Calibrator {
         &self.calibrator
     }
 
+    /// Counters of every stage so far.
     pub fn counters(&self) -> CoreCounters {
         CoreCounters {
             decode: self.decoder.counters(),

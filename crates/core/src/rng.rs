@@ -3,6 +3,7 @@
 //! crate so that a seed gives the same stream on every version and platform,
 //! which golden tests and published figures depend on.
 
+/// xoshiro256** seeded by splitmix64, with Box-Muller normals: small, deterministic, seedable.
 #[derive(Clone, Debug)]
 pub struct Rng {
     s: [u64; 4],
@@ -10,6 +11,7 @@ pub struct Rng {
 }
 
 impl Rng {
+    /// A generator from `seed` (any value, zero included).
     pub fn new(seed: u64) -> Rng {
         let mut x = seed;
         let mut next = || {
@@ -25,6 +27,7 @@ impl Rng {
         }
     }
 
+    /// The next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
         let r = self.s[1].wrapping_mul(5).rotate_left(7).wrapping_mul(9);
         let t = self.s[1] << 17;

@@ -6,6 +6,7 @@
 use crate::time::Timestamp;
 use nalgebra::Vector3;
 
+/// One output cycle of the module, decoded: what it measured and when.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sample {
     /// Position in the stream, from 0.
@@ -31,6 +32,7 @@ pub struct Sample {
 }
 
 impl Sample {
+    /// A sample with nothing measured yet.
     pub fn empty(seq: u64, time: Timestamp) -> Sample {
         Sample {
             seq,

@@ -12,10 +12,12 @@ use std::fmt;
 pub struct Timestamp(pub i64);
 
 impl Timestamp {
+    /// The timestamp `s` seconds after the epoch (rounded to the microsecond).
     pub fn from_secs_f64(s: f64) -> Timestamp {
         Timestamp((s * 1e6).round() as i64)
     }
 
+    /// Seconds since the epoch.
     pub fn as_secs_f64(self) -> f64 {
         self.0 as f64 * 1e-6
     }
@@ -25,6 +27,7 @@ impl Timestamp {
         (self.0 - earlier.0) as f64 * 1e-6
     }
 
+    /// The timestamp `s` seconds later.
     pub fn add_secs(self, s: f64) -> Timestamp {
         Timestamp(self.0 + (s * 1e6).round() as i64)
     }

@@ -14,6 +14,7 @@
 use super::hdt::heading_field;
 use super::sentence::{num, sentence};
 
+/// `HDG` with deviation empty and the variation (true minus magnetic, degrees east) when known; `None` if the heading is not finite.
 pub fn hdg(talker: &str, mheading_deg: f64, variation_deg: Option<f64>) -> Option<String> {
     let h = heading_field(mheading_deg);
     let (var, dir) = match variation_deg {

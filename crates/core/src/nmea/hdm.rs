@@ -9,6 +9,7 @@
 use super::hdt::heading_field;
 use super::sentence::sentence;
 
+/// `HDM`, magnetic heading; `None` if it is not finite.
 pub fn hdm(talker: &str, mheading_deg: f64) -> Option<String> {
     sentence(talker, "HDM", &[&heading_field(mheading_deg), "M"])
 }

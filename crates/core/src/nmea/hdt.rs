@@ -14,6 +14,7 @@ pub fn heading_field(deg: f64) -> String {
     num(if h >= 360.0 { h - 360.0 } else { h }, 1)
 }
 
+/// `HDT`, true heading; `None` if it is not finite.
 pub fn hdt(talker: &str, heading_deg: f64) -> Option<String> {
     sentence(talker, "HDT", &[&heading_field(heading_deg), "T"])
 }

@@ -22,6 +22,7 @@ pub fn rate_of_turn_dpm(gyro_dps: &Vector3<f64>, accel: Option<&Vector3<f64>>) -
     -gyro_dps.dot(&up) * 60.0
 }
 
+/// `ROT` at `rate_dpm` (°/min, negative to port); `None` if it is not finite.
 pub fn rot(talker: &str, rate_dpm: f64) -> Option<String> {
     sentence(talker, "ROT", &[&num(rate_dpm, 1), "A"])
 }

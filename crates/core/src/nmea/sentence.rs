@@ -8,6 +8,7 @@
 /// Longest sentence the standard allows, `$` to LF inclusive.
 pub const MAX_LEN: usize = 82;
 
+/// XOR of the bytes between `$` and `*`.
 pub fn checksum(body: &str) -> u8 {
     body.bytes().fold(0, |x, b| x ^ b)
 }

@@ -12,6 +12,7 @@
 
 use super::sentence::{num, sentence};
 
+/// `XDR` with pitch and roll as two angle transducers (`PTCH`, `ROLL`); `None` if either is not finite.
 pub fn xdr(talker: &str, pitch_deg: f64, roll_deg: f64) -> Option<String> {
     sentence(
         talker,

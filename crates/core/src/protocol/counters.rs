@@ -22,6 +22,7 @@ pub struct DecodeCounters {
 }
 
 impl DecodeCounters {
+    /// All bytes dropped, whatever the reason.
     pub fn dropped_bytes(&self) -> u64 {
         self.bad_header + self.unknown_type + self.bad_checksum + self.bad_length + self.malformed
     }

@@ -17,6 +17,7 @@ pub fn update(mut crc: u16, bytes: &[u8]) -> u16 {
     crc
 }
 
+/// CRC-16/XMODEM of `bytes`.
 pub fn crc16(bytes: &[u8]) -> u16 {
     update(0, bytes)
 }

@@ -16,12 +16,14 @@ use crate::time::Timestamp;
 /// Checked frames a family must pass to be taken.
 pub const CONFIRM_FRAMES: u64 = 3;
 
+/// Tries every family on the same bytes until one proves itself.
 pub struct Detector {
     candidates: Vec<(Protocol, Box<dyn SampleSource>, Vec<Sample>)>,
     bytes_seen: u64,
 }
 
 impl Detector {
+    /// A detector with no bytes seen.
     pub fn new(scales: Scales) -> Detector {
         Detector {
             candidates: Protocol::ALL
@@ -61,6 +63,7 @@ impl Detector {
         }
     }
 
+    /// Bytes looked at so far.
     pub fn bytes_seen(&self) -> u64 {
         self.bytes_seen
     }

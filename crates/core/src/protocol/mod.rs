@@ -41,6 +41,7 @@ pub enum Protocol {
 }
 
 impl Protocol {
+    /// Every family, in the order auto-detection tries them.
     pub const ALL: [Protocol; 3] = [Protocol::Witmotion, Protocol::Vectornav, Protocol::Hipnuc];
 
     /// The configuration and capture-header name.
@@ -52,6 +53,7 @@ impl Protocol {
         }
     }
 
+    /// The family a configuration names (`witmotion`, `vectornav`, `hipnuc`).
     pub fn from_name(name: &str) -> Option<Protocol> {
         Protocol::ALL.into_iter().find(|p| p.name() == name)
     }
@@ -69,7 +71,9 @@ impl Protocol {
 /// What the configuration says: one family, or detect it from the bytes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ProtocolSetting {
+    /// This family only.
     Fixed(Protocol),
+    /// Whichever family the bytes prove.
     Auto,
 }
 
@@ -80,6 +84,7 @@ impl Default for ProtocolSetting {
 }
 
 impl ProtocolSetting {
+    /// The name the configuration uses.
     pub fn name(self) -> &'static str {
         match self {
             ProtocolSetting::Fixed(p) => p.name(),
@@ -87,6 +92,7 @@ impl ProtocolSetting {
         }
     }
 
+    /// A setting from its configured name (a family, or `auto`).
     pub fn from_name(name: &str) -> Option<ProtocolSetting> {
         match name {
             "auto" => Some(ProtocolSetting::Auto),
@@ -109,6 +115,7 @@ pub struct ModuleDecoder {
 }
 
 impl ModuleDecoder {
+    /// A decoder for `setting`; `scales` are WitMotion's full-scale ranges.
     pub fn new(setting: ProtocolSetting, scales: Scales) -> ModuleDecoder {
         let inner = match setting {
             ProtocolSetting::Fixed(p) => Inner::Fixed(p, p.source(scales)),
@@ -168,6 +175,7 @@ impl ModuleDecoder {
         }
     }
 
+    /// What was decoded and dropped so far (the detector's count while detecting).
     pub fn counters(&self) -> DecodeCounters {
         match &self.inner {
             Inner::Fixed(_, src) => src.counters(),
@@ -175,6 +183,7 @@ impl ModuleDecoder {
         }
     }
 
+    /// Output cycles that carried no usable field.
     pub fn empty_cycles(&self) -> u64 {
         match &self.inner {
             Inner::Fixed(_, src) => src.empty_cycles(),

@@ -6,6 +6,7 @@
 //! Invariant: after a decoder has drained its frames, fewer bytes than one
 //! frame stay here, so memory is bounded by the largest push.
 
+/// A window of received bytes that decoders scan for frames: appended at the end, consumed from the front, compacted now and then.
 #[derive(Debug, Default)]
 pub struct ScanBuffer {
     buf: Vec<u8>,

@@ -8,10 +8,14 @@ use std::sync::Arc;
 /// Standard gravity, m/s² per g (gpsd reports acceleration in m/s²).
 pub const G_MS2: f64 = 9.806_65;
 
+/// `ATT`: gpsd's attitude report, one per sample. Missing values are omitted, never NaN.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Att {
+    /// Always `"ATT"`.
     pub class: &'static str,
+    /// The device path the sample came from.
     pub device: Arc<str>,
+    /// Sample time, UTC.
     #[serde(serialize_with = "ser_time")]
     pub time: Timestamp,
     /// True heading, degrees [0, 360).
@@ -22,8 +26,10 @@ pub struct Att {
     /// Magnetic heading, degrees [0, 360).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mheading: Option<f64>,
+    /// Pitch, degrees, positive nose up.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pitch: Option<f64>,
+    /// Roll, degrees, positive right side down.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub roll: Option<f64>,
     /// Rate of turn, °/min; negative = turning to port.
@@ -35,26 +41,34 @@ pub struct Att {
     /// Calibrated field, units of the configured field strength.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mag_len: Option<f64>,
+    /// Calibrated field, body x.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mag_x: Option<f64>,
+    /// Calibrated field, body y.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mag_y: Option<f64>,
+    /// Calibrated field, body z.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mag_z: Option<f64>,
     /// Specific force, m/s².
     #[serde(skip_serializing_if = "Option::is_none")]
     pub acc_len: Option<f64>,
+    /// Specific force, body x, m/s².
     #[serde(skip_serializing_if = "Option::is_none")]
     pub acc_x: Option<f64>,
+    /// Specific force, body y, m/s².
     #[serde(skip_serializing_if = "Option::is_none")]
     pub acc_y: Option<f64>,
+    /// Specific force, body z, m/s².
     #[serde(skip_serializing_if = "Option::is_none")]
     pub acc_z: Option<f64>,
     /// Angular rate, °/s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gyro_x: Option<f64>,
+    /// Angular rate about body y, °/s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gyro_y: Option<f64>,
+    /// Angular rate about body z, °/s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gyro_z: Option<f64>,
     /// Module temperature, °C.
@@ -67,6 +81,7 @@ const DEG: i32 = 3;
 const MS2: i32 = 4;
 
 impl Att {
+    /// A record with only its time and calibration status.
     pub fn new(device: Arc<str>, time: Timestamp, mag_st: &'static str) -> Att {
         Att {
             class: "ATT",
@@ -94,6 +109,7 @@ impl Att {
         }
     }
 
+    /// Sets the angles, rounded for the wire; headings kept in [0, 360).
     pub fn set_angles(
         &mut self,
         heading: Option<f64>,
@@ -120,6 +136,7 @@ impl Att {
         self.mag_len = round_opt(Some(m.norm()), d);
     }
 
+    /// Sets the specific force from g, in m/s², rounded.
     pub fn set_accel_g(&mut self, a: &nalgebra::Vector3<f64>) {
         self.acc_x = round_opt(Some(a.x * G_MS2), MS2);
         self.acc_y = round_opt(Some(a.y * G_MS2), MS2);
@@ -127,6 +144,7 @@ impl Att {
         self.acc_len = round_opt(Some(a.norm() * G_MS2), MS2);
     }
 
+    /// Sets the angular rates, °/s, rounded.
     pub fn set_gyro_dps(&mut self, w: &nalgebra::Vector3<f64>) {
         self.gyro_x = round_opt(Some(w.x), DEG);
         self.gyro_y = round_opt(Some(w.y), DEG);

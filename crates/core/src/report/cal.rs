@@ -8,16 +8,21 @@ use crate::time::Timestamp;
 use serde::Serialize;
 use std::sync::Arc;
 
+/// `CAL`: the calibration and its judgement; when it changes, and once a second.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Cal {
+    /// Always `"CAL"`.
     pub class: &'static str,
+    /// The device path.
     pub device: Arc<str>,
+    /// Sample time, UTC.
     #[serde(serialize_with = "ser_time")]
     pub time: Timestamp,
     /// Which estimator produced it: "als" (default) or "rls" (the paper's).
     pub estimator: &'static str,
     /// "calibrating", "calibrated" or "disturbed".
     pub state: &'static str,
+    /// Calibration status letter, as in `ATT`.
     pub mag_st: &'static str,
     /// Model stage: "sphere" (4 unknowns), "diagonal" (7), "full" (10).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -41,6 +46,7 @@ pub struct Cal {
     /// RMS misfit of recent samples to the fitted sphere, field units and %.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub residual: Option<f64>,
+    /// RMS misfit of the recent field to the fitted sphere, % of the field.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub residual_pct: Option<f64>,
     /// Predicted heading error from the calibration, 1σ, degrees.
@@ -65,6 +71,7 @@ fn sig(x: f64, digits: i32) -> f64 {
 }
 
 impl Cal {
+    /// The record of what `c` holds now.
     pub fn from_calibrator(device: Arc<str>, time: Timestamp, c: &Calibrator) -> Cal {
         let status = c.status();
         let q = c.quality();

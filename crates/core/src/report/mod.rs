@@ -19,7 +19,9 @@ pub use version::Version;
 #[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
 pub enum Record {
+    /// One sample's attitude report.
     Att(Att),
+    /// The calibration report.
     Cal(Box<Cal>),
 }
 
@@ -43,6 +45,7 @@ impl Record {
         out.push(b'\n');
     }
 
+    /// The record as one JSON line, newline included.
     pub fn to_json_line(&self) -> String {
         let mut v = Vec::with_capacity(512);
         self.write_json(&mut v);

@@ -30,6 +30,7 @@ pub enum DeviceState {
 }
 
 impl DeviceState {
+    /// The name on the wire.
     pub fn name(self) -> &'static str {
         match self {
             DeviceState::Absent => "absent",
@@ -41,13 +42,17 @@ impl DeviceState {
     }
 }
 
+/// `STATUS`: the device's state, sent on change and to each new client.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Status {
+    /// Always `"STATUS"`.
     pub class: &'static str,
+    /// The device path.
     pub device: Arc<str>,
     /// Host time of the change.
     #[serde(serialize_with = "ser_time")]
     pub time: Timestamp,
+    /// What the device is doing.
     pub state: DeviceState,
     /// Why the device is not streaming, when there is a reason to give.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -57,6 +62,7 @@ pub struct Status {
 }
 
 impl Status {
+    /// A status with no counters or error.
     pub fn new(device: Arc<str>, time: Timestamp, state: DeviceState) -> Status {
         Status {
             class: "STATUS",

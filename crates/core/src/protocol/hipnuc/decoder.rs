@@ -14,10 +14,13 @@ use crate::protocol::DecodeCounters;
 /// One checked frame's payload, and how many stream bytes the frame took.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Frame {
+    /// The payload, CRC checked.
     pub payload: Vec<u8>,
+    /// Length of the whole frame, bytes.
     pub len: usize,
 }
 
+/// HiPNUC frame decoder: push bytes, pull checked frames.
 #[derive(Debug, Default)]
 pub struct Decoder {
     buf: ScanBuffer,
@@ -25,10 +28,12 @@ pub struct Decoder {
 }
 
 impl Decoder {
+    /// A decoder with an empty buffer.
     pub fn new() -> Decoder {
         Decoder::default()
     }
 
+    /// Appends bytes read from the port.
     pub fn push(&mut self, bytes: &[u8]) {
         self.buf.push(bytes);
     }
@@ -38,6 +43,7 @@ impl Decoder {
         &mut self.counters
     }
 
+    /// The next checked frame, skipping (and counting) bytes that are not one.
     pub fn next_frame(&mut self) -> Option<Frame> {
         loop {
             let (skipped, found) = self.buf.skip_to(SYNC[0]);
@@ -83,10 +89,12 @@ impl Decoder {
         }
     }
 
+    /// What was decoded and dropped so far.
     pub fn counters(&self) -> DecodeCounters {
         self.counters
     }
 
+    /// Bytes held, waiting for the rest of a frame.
     pub fn buffered(&self) -> usize {
         self.buf.buffered()
     }

@@ -18,14 +18,22 @@ pub const TAG: u8 = 0x91;
 /// The payload length.
 pub const LEN: usize = 76;
 
+/// The HI91 payload: one full IMU sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hi91 {
+    /// Module status bits.
     pub status: u16,
+    /// Temperature, °C.
     pub temp_c: i8,
+    /// Air pressure, Pa.
     pub pressure_pa: f32,
+    /// Module time, ms since its start.
     pub time_ms: u32,
+    /// Specific force, g, sensor axes.
     pub accel_g: [f32; 3],
+    /// Angular rate, °/s, sensor axes.
     pub gyro_dps: [f32; 3],
+    /// Magnetic field, µT, sensor axes.
     pub mag_ut: [f32; 3],
     /// The module's own Euler angles: roll, pitch, yaw.
     pub euler_deg: [f32; 3],
@@ -68,6 +76,7 @@ impl Hi91 {
         finite.then_some(h)
     }
 
+    /// The payload bytes (little-endian), as the module sends them.
     pub fn encode(&self) -> [u8; LEN] {
         let mut p = [0u8; LEN];
         p[0] = TAG;

@@ -9,6 +9,7 @@ use crate::sample::Sample;
 use crate::time::Timestamp;
 use nalgebra::Vector3;
 
+/// HiPNUC bytes → samples.
 #[derive(Debug, Default)]
 pub struct Source {
     decoder: Decoder,
@@ -16,6 +17,7 @@ pub struct Source {
 }
 
 impl Source {
+    /// A source with nothing decoded yet.
     pub fn new() -> Source {
         Source::default()
     }

@@ -16,10 +16,13 @@ use crate::protocol::DecodeCounters;
 /// the stream it took (start to line end).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Line {
+    /// The sentence between `$` and `*`, checksum checked.
     pub body: Vec<u8>,
+    /// Length of the whole line, bytes.
     pub len: usize,
 }
 
+/// VectorNav ASCII decoder: push bytes, pull checked sentences.
 #[derive(Debug, Default)]
 pub struct Decoder {
     buf: ScanBuffer,
@@ -44,6 +47,7 @@ fn check_matches(body: &[u8], check: &[u8]) -> bool {
 }
 
 impl Decoder {
+    /// A decoder with an empty buffer.
     pub fn new() -> Decoder {
         Decoder::default()
     }
@@ -123,6 +127,7 @@ impl Decoder {
         }
     }
 
+    /// What was decoded and dropped so far.
     pub fn counters(&self) -> DecodeCounters {
         self.counters
     }

@@ -8,7 +8,9 @@ use crate::geometry::G_MS2;
 /// Which check a line carries.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Check {
+    /// `*XX`: the XOR of the sentence's bytes.
     Xor,
+    /// `*XXXX`: CRC-16 of the sentence's bytes.
     Crc,
     /// The literal `XX`: the module is set to send no check.
     None,

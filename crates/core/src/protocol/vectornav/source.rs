@@ -16,6 +16,7 @@ use nalgebra::Vector3;
 /// Raw units per Gauss: the resolution of `$VNYMR`'s four decimals.
 pub const COUNTS_PER_GAUSS: f64 = 1e4;
 
+/// VectorNav bytes → samples.
 #[derive(Debug, Default)]
 pub struct Source {
     decoder: Decoder,
@@ -23,6 +24,7 @@ pub struct Source {
 }
 
 impl Source {
+    /// A source with nothing decoded yet.
     pub fn new() -> Source {
         Source::default()
     }

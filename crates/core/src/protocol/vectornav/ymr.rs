@@ -13,22 +13,32 @@ use crate::geometry::G_MS2;
 /// One `$VNYMR` line in the module's own units and axes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ymr {
+    /// Yaw, degrees (the module's own estimate, not used).
     pub yaw_deg: f64,
+    /// Pitch, degrees (the module's own estimate, not used).
     pub pitch_deg: f64,
+    /// Roll, degrees (the module's own estimate, not used).
     pub roll_deg: f64,
+    /// Magnetic field, gauss, module axes (NED convention).
     pub mag_gauss: [f64; 3],
+    /// Specific force, m/s², module axes.
     pub accel_ms2: [f64; 3],
+    /// Angular rate, rad/s, module axes.
     pub gyro_rads: [f64; 3],
 }
 
 /// The same quantities in our body frame and units.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BodyYmr {
+    /// Specific force, g, body axes.
     pub accel_g: [f64; 3],
+    /// Angular rate, °/s, body axes.
     pub gyro_dps: [f64; 3],
+    /// Magnetic field, gauss, body axes.
     pub mag_gauss: [f64; 3],
 }
 
+/// The sentence's tag, talker and kind.
 pub const TAG: &[u8] = b"VNYMR,";
 
 /// NED body axes to ours: y and z change sign.
@@ -65,6 +75,7 @@ impl Ymr {
         })
     }
 
+    /// The values in our body axes (x forward, y left, z up) and units.
     pub fn to_body(&self) -> BodyYmr {
         BodyYmr {
             accel_g: ned_to_flu(self.accel_ms2.map(|a| a / G_MS2)),

@@ -13,6 +13,7 @@ use crate::sample::Sample;
 use crate::time::Timestamp;
 use nalgebra::Vector3;
 
+/// Collects the packets of one output cycle into one sample.
 #[derive(Debug, Default)]
 pub struct Assembler {
     group: Option<Group>,
@@ -52,6 +53,7 @@ fn kind_of(p: &Packet) -> u8 {
 }
 
 impl Assembler {
+    /// An assembler with no cycle open.
     pub fn new() -> Assembler {
         Assembler::default()
     }

@@ -14,15 +14,20 @@
 /// What `[witmotion]` configures; `None` = leave the module's setting alone.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Setup {
+    /// Output rate to set, Hz.
     pub rate_hz: Option<f64>,
+    /// Baud rate to set.
     pub baud: Option<u32>,
     /// Packet types, by name (see [`CONTENT_NAMES`]).
     pub content: Option<Vec<String>>,
 }
 
+/// Unlocks the configuration registers.
 pub const UNLOCK: [u8; 5] = [0xFF, 0xAA, 0x69, 0x88, 0xB5];
+/// Saves the registers to the module's flash.
 pub const SAVE: [u8; 5] = [0xFF, 0xAA, 0x00, 0x00, 0x00];
 
+/// Writes `value` to register `reg`.
 pub fn write(reg: u8, value: u16) -> [u8; 5] {
     let [lo, hi] = value.to_le_bytes();
     [0xFF, 0xAA, reg, lo, hi]
@@ -70,10 +75,12 @@ pub const CONTENT_NAMES: &[&str] = &[
     "gps_accuracy",
 ];
 
+/// The RATE register's code for `hz`; `None` if the module has no such rate.
 pub fn rate_code(hz: f64) -> Option<u16> {
     RATES.iter().find(|(r, _)| *r == hz).map(|(_, c)| *c)
 }
 
+/// The BAUD register's code for `baud`; `None` if the module has no such rate.
 pub fn baud_code(baud: u32) -> Option<u16> {
     BAUDS.iter().find(|(b, _)| *b == baud).map(|(_, c)| *c)
 }
@@ -95,6 +102,7 @@ pub fn content_word(names: &[String]) -> Result<u16, String> {
 }
 
 impl Setup {
+    /// Whether nothing is to be written.
     pub fn is_empty(&self) -> bool {
         self.rate_hz.is_none() && self.baud.is_none() && self.content.is_none()
     }

@@ -13,7 +13,9 @@ use crate::protocol::scan::ScanBuffer;
 /// One checked frame: its type byte and its eight payload bytes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Frame {
+    /// The packet type byte (0x50-0x5F).
     pub kind: u8,
+    /// The eight data bytes.
     pub payload: [u8; 8],
 }
 
@@ -26,6 +28,7 @@ impl Frame {
 
 pub use crate::protocol::DecodeCounters;
 
+/// WitMotion frame decoder: push bytes, pull checked 11-byte frames.
 #[derive(Debug, Default)]
 pub struct Decoder {
     buf: ScanBuffer,
@@ -33,6 +36,7 @@ pub struct Decoder {
 }
 
 impl Decoder {
+    /// A decoder with an empty buffer.
     pub fn new() -> Decoder {
         Decoder::default()
     }
@@ -77,6 +81,7 @@ impl Decoder {
         }
     }
 
+    /// What was decoded and dropped so far.
     pub fn counters(&self) -> DecodeCounters {
         self.counters
     }

@@ -34,6 +34,7 @@ fn temp_word(temp_c: f64) -> i16 {
     (temp_c * 100.0).round().clamp(-32768.0, 32767.0) as i16
 }
 
+/// The 0x50 time frame for `t` (UTC).
 pub fn time(t: Timestamp) -> [u8; FRAME_LEN] {
     let (y, mo, d, h, mi, s, us) = t.to_civil();
     let ms = (us / 1000) as u16;
@@ -51,6 +52,7 @@ pub fn time(t: Timestamp) -> [u8; FRAME_LEN] {
     encode(0x50, p)
 }
 
+/// The 0x51 accelerometer frame.
 pub fn accel(accel_g: [f64; 3], temp_c: f64, scales: &Scales) -> [u8; FRAME_LEN] {
     let r = scales.accel_range_g;
     encode(
@@ -64,6 +66,7 @@ pub fn accel(accel_g: [f64; 3], temp_c: f64, scales: &Scales) -> [u8; FRAME_LEN]
     )
 }
 
+/// The 0x52 gyroscope frame.
 pub fn gyro(gyro_dps: [f64; 3], scales: &Scales) -> [u8; FRAME_LEN] {
     let r = scales.gyro_range_dps;
     encode(
@@ -91,6 +94,7 @@ pub fn angle(roll_deg: f64, pitch_deg: f64, yaw_deg: f64) -> [u8; FRAME_LEN] {
     )
 }
 
+/// The 0x54 magnetometer frame.
 pub fn mag(mag_counts: [i16; 3], temp_c: f64) -> [u8; FRAME_LEN] {
     encode(
         0x54,
@@ -103,6 +107,7 @@ pub fn mag(mag_counts: [i16; 3], temp_c: f64) -> [u8; FRAME_LEN] {
     )
 }
 
+/// The 0x59 quaternion frame.
 pub fn quaternion(q: [f64; 4]) -> [u8; FRAME_LEN] {
     encode(
         0x59,

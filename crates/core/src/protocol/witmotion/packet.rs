@@ -10,7 +10,9 @@ use crate::time::Timestamp;
 /// Full-scale ranges used to turn words into units.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Scales {
+    /// Accelerometer full scale, g.
     pub accel_range_g: f64,
+    /// Gyroscope full scale, °/s.
     pub gyro_range_dps: f64,
 }
 
@@ -29,25 +31,48 @@ pub enum Packet {
     /// 0x50: the module's clock; `None` if the fields are not a valid date.
     Time(Option<Timestamp>),
     /// 0x51: specific force (+1 g on an axis pointing up at rest).
-    Accel { accel_g: [f64; 3], temp_c: f64 },
+    Accel {
+        /// Specific force, g, sensor axes.
+        accel_g: [f64; 3],
+        /// Temperature, °C.
+        temp_c: f64,
+    },
     /// 0x52: angular rate.
-    Gyro { gyro_dps: [f64; 3] },
+    Gyro {
+        /// Angular rate, °/s, sensor axes.
+        gyro_dps: [f64; 3],
+    },
     /// 0x53: the module's own Euler angles; yaw counter-clockwise positive.
     Angle {
+        /// Roll, degrees (the module's own estimate).
         roll_deg: f64,
+        /// Pitch, degrees (the module's own estimate).
         pitch_deg: f64,
+        /// Yaw, degrees (the module's own estimate).
         yaw_deg: f64,
     },
     /// 0x54: magnetometer counts and the chip temperature.
-    Mag { mag_raw: [i16; 3], temp_c: f64 },
+    Mag {
+        /// Raw counts, sensor axes.
+        mag_raw: [i16; 3],
+        /// Temperature, °C.
+        temp_c: f64,
+    },
     /// 0x59: orientation quaternion as sent (component order is disputed
     /// between datasheets, so it is passed on, not used).
-    Quaternion { q: [f64; 4] },
+    Quaternion {
+        /// The module's own orientation estimate, in the order sent.
+        q: [f64; 4],
+    },
     /// A known type this daemon does not use (port status, pressure, GPS, ...).
-    Other { kind: u8 },
+    Other {
+        /// The packet type byte.
+        kind: u8,
+    },
 }
 
 impl Packet {
+    /// The meaning of one checked frame.
     pub fn parse(frame: &Frame, scales: &Scales) -> Packet {
         let w = |i| f64::from(frame.word(i));
         let scaled = |fs: f64| {

@@ -7,6 +7,7 @@ use crate::protocol::{DecodeCounters, SampleSource};
 use crate::sample::Sample;
 use crate::time::Timestamp;
 
+/// WitMotion bytes → samples.
 #[derive(Debug)]
 pub struct Source {
     decoder: Decoder,
@@ -15,6 +16,7 @@ pub struct Source {
 }
 
 impl Source {
+    /// A source with nothing decoded yet; `scales` are the module's full-scale ranges.
     pub fn new(scales: Scales) -> Source {
         Source {
             decoder: Decoder::new(),
