@@ -60,7 +60,7 @@ pub struct NmeaOutput {
     pub encoder: headingd_core::nmea::EncoderConfig,
 }
 
-/// How the daemon watches the device and serves clients (issue #4).
+/// How the daemon watches the device and serves clients.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ServiceConfig {
     /// No sample for this long after the last one (or the open): `stale`.

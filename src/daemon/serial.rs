@@ -138,7 +138,7 @@ fn start_saver(cfg: &Config, pipeline: &Pipeline) -> Option<Saver> {
 }
 
 struct Reader<'a> {
-    /// Saves the calibration periodically and at the end (issue #3).
+    /// Saves the calibration periodically and at the end.
     saver: Option<Saver>,
     /// Records the raw bytes, when `[capture]` is configured.
     capture: crate::capture::Recorder,

@@ -1,4 +1,4 @@
-//! Helpers for the ecosystem tests (#5): a daemon on a pty with any
+//! Helpers shared by the integration tests: a daemon on a pty with any
 //! protocol, and clients that collect what it says.
 
 use headingd::client::Client;
