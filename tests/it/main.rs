@@ -24,6 +24,7 @@ mod estimator_guard;
 mod faults;
 mod golden;
 mod gpsd;
+mod layout;
 mod mounting;
 mod nmea;
 mod pacing;
