@@ -6,6 +6,7 @@
 
 pub mod forms;
 pub mod locate;
+pub mod ranges;
 pub mod raw;
 pub mod validate;
 

@@ -22,14 +22,10 @@ impl Problems {
             self.0.push(format!("{key}: must be {want} (got {got})"));
         }
     }
-
-    fn positive(&mut self, key: &str, v: f64) {
-        self.check(v.is_finite() && v > 0.0, key, "a finite number > 0", v);
-    }
 }
 
 pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
-    let mut p = Problems(Vec::new());
+    let mut p = Problems(super::ranges::problems(raw));
     let d = &raw.device;
     p.check(
         !d.path.as_os_str().is_empty(),
@@ -41,12 +37,6 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         RawBaud::Rate(b) => b,
         RawBaud::Auto => crate::config::BAUD_CANDIDATES[0],
     };
-    p.check(
-        (50..=4_000_000).contains(&baud),
-        "device.baud",
-        "between 50 and 4000000, or \"auto\"",
-        baud,
-    );
     let mounting = match &d.mounting {
         RawMounting::Named(n) => headingd_core::mounting::Mounting::from_named(n),
         RawMounting::Matrix(rows) if rows.len() == 3 && rows.iter().all(|r| r.len() == 3) => {
@@ -65,50 +55,12 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         ProtocolName::Hipnuc => ProtocolSetting::Fixed(Protocol::Hipnuc),
         ProtocolName::Auto => ProtocolSetting::Auto,
     };
-    p.check(
-        d.rate_hz.is_finite() && d.rate_hz > 0.0 && d.rate_hz <= 1000.0,
-        "device.rate_hz",
-        "in (0, 1000]",
-        d.rate_hz,
-    );
-    p.positive("device.accel_range_g", d.accel_range_g);
-    p.positive("device.gyro_range_dps", d.gyro_range_dps);
-    p.check(
-        d.stale_margin_s.is_finite() && (0.0..=60.0).contains(&d.stale_margin_s),
-        "device.stale_margin_s",
-        "between 0 and 60",
-        d.stale_margin_s,
-    );
     let o = &raw.output;
     p.check(
         !o.socket.as_os_str().is_empty(),
         "output.socket",
         "a path",
         "\"\"",
-    );
-    p.check(
-        (16..=1 << 20).contains(&o.client_queue),
-        "output.client_queue",
-        "between 16 and 1048576",
-        o.client_queue,
-    );
-    p.check(
-        o.client_timeout_s.is_finite() && (0.1..=3600.0).contains(&o.client_timeout_s),
-        "output.client_timeout_s",
-        "between 0.1 and 3600",
-        o.client_timeout_s,
-    );
-    p.check(
-        (1..=4096).contains(&o.max_clients),
-        "output.max_clients",
-        "between 1 and 4096",
-        o.max_clients,
-    );
-    p.check(
-        (4096..=16 << 20).contains(&o.client_buffer_bytes),
-        "output.client_buffer_bytes",
-        "between 4096 and 16777216",
-        o.client_buffer_bytes,
     );
     let socket_gid = match &o.socket_group {
         None => None,
@@ -127,22 +79,9 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             None
         }
     });
-    p.check(
-        o.nmea_rate_hz.is_finite() && o.nmea_rate_hz > 0.0 && o.nmea_rate_hz <= 100.0,
-        "output.nmea_rate_hz",
-        "in (0, 100]",
-        o.nmea_rate_hz,
-    );
     let h = &raw.heading;
-    if let Some(dec) = h.declination_deg {
-        p.check(
-            dec.is_finite() && dec.abs() <= 180.0,
-            "heading.declination_deg",
-            "within ±180",
-            dec,
-        );
-    }
     let l = &raw.location;
+    // the ranges of lat, lon and alt_m are in the key table
     let location = match (l.lat, l.lon) {
         (Some(lat), Some(lon)) => {
             let loc = headingd_core::geomag::Location {
@@ -150,13 +89,9 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
                 lon_deg: lon,
                 alt_m: l.alt_m,
             };
-            match headingd_core::geomag::check_location(&loc) {
-                Ok(()) => Some(loc),
-                Err(e) => {
-                    p.0.push(format!("location.{e}"));
-                    None
-                }
-            }
+            headingd_core::geomag::check_location(&loc)
+                .ok()
+                .map(|()| loc)
         }
         (None, None) => None,
         _ => {
@@ -189,18 +124,6 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         );
     }
     let c = &raw.capture;
-    p.check(
-        c.max_file_bytes >= 4096,
-        "capture.max_file_bytes",
-        "at least 4096",
-        c.max_file_bytes,
-    );
-    p.check(
-        (1..=10_000).contains(&c.max_files),
-        "capture.max_files",
-        "between 1 and 10000",
-        c.max_files,
-    );
     if let Some(dir) = &c.dir {
         p.check(
             !dir.as_os_str().is_empty(),
@@ -210,32 +133,6 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         );
     }
     let m = &raw.magnetometer;
-    if let Some(f) = m.field_strength {
-        p.positive("magnetometer.field_strength", f);
-    }
-    if let Some(s) = m.scale_counts {
-        p.positive("magnetometer.scale_counts", s);
-    }
-    p.check(
-        (0.0..=1.0).contains(&m.min_coverage),
-        "magnetometer.min_coverage",
-        "in [0, 1]",
-        m.min_coverage,
-    );
-    p.positive("magnetometer.max_residual_pct", m.max_residual_pct);
-    p.positive("magnetometer.max_change_deg", m.max_change_deg);
-    p.positive("magnetometer.stability_window_s", m.stability_window_s);
-    p.positive(
-        "magnetometer.rls.initial_covariance",
-        m.rls.initial_covariance,
-    );
-    p.positive("magnetometer.rls.noise", m.rls.noise);
-    p.check(
-        m.rls.forgetting > 0.0 && m.rls.forgetting <= 1.0,
-        "magnetometer.rls.forgetting",
-        "in (0, 1]",
-        m.rls.forgetting,
-    );
     if !p.0.is_empty() {
         return Err(ConfigError(p.0.join("\n")));
     }

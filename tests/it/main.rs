@@ -17,6 +17,7 @@ mod clients;
 mod common;
 mod config_ecosystem;
 mod config_file;
+mod config_ranges;
 mod decoder_garbage;
 mod decoder_props;
 mod end_to_end;

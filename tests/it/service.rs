@@ -20,7 +20,7 @@ fn headingd() -> Command {
 }
 
 /// The daemon binary with its log lines collected by a thread.
-struct Daemon {
+pub(crate) struct Daemon {
     child: Child,
     log: mpsc::Receiver<String>,
     /// Every line received so far (a line may come before the one waited
@@ -29,7 +29,7 @@ struct Daemon {
 }
 
 impl Daemon {
-    fn start(args: &[&str], config: &Path, env: &[(&str, &str)]) -> Daemon {
+    pub(crate) fn start(args: &[&str], config: &Path, env: &[(&str, &str)]) -> Daemon {
         let mut cmd = headingd();
         cmd.arg("run").arg("--config").arg(config).args(args);
         cmd.env("RUST_LOG", "info").stderr(Stdio::piped());
@@ -56,7 +56,7 @@ impl Daemon {
     }
 
     /// The first line so far, or to come, that contains `what`.
-    fn wait_log(&self, what: &str) -> String {
+    pub(crate) fn wait_log(&self, what: &str) -> String {
         if let Some(l) = self.seen.borrow().iter().find(|l| l.contains(what)) {
             return l.clone();
         }
@@ -75,12 +75,38 @@ impl Daemon {
         }
     }
 
-    fn signal(&self, sig: i32) {
+    /// The next line from now on that contains `what` (lines already
+    /// seen do not count).
+    pub(crate) fn wait_new_log(&self, what: &str) -> String {
+        let deadline = Instant::now() + T;
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            match self.log.recv_timeout(left) {
+                Ok(l) => {
+                    self.seen.borrow_mut().push(l.clone());
+                    if l.contains(what) {
+                        return l;
+                    }
+                }
+                Err(e) => panic!(
+                    "no new log line with {what:?}: {e}\n{:#?}",
+                    self.seen.borrow()
+                ),
+            }
+        }
+    }
+
+    /// Whether the process is still running.
+    pub(crate) fn alive(&mut self) -> bool {
+        self.child.try_wait().unwrap().is_none()
+    }
+
+    pub(crate) fn signal(&self, sig: i32) {
         unsafe { libc::kill(self.child.id() as i32, sig) };
     }
 
     /// Waits for the exit; panics if it takes longer than `limit`.
-    fn exit_within(&mut self, limit: Duration) -> std::process::ExitStatus {
+    pub(crate) fn exit_within(&mut self, limit: Duration) -> std::process::ExitStatus {
         let deadline = Instant::now() + limit;
         loop {
             if let Some(st) = self.child.try_wait().unwrap() {
@@ -100,7 +126,7 @@ impl Drop for Daemon {
     }
 }
 
-fn config(dir: &Path, device: &Path, extra: &str) -> std::path::PathBuf {
+pub(crate) fn config(dir: &Path, device: &Path, extra: &str) -> std::path::PathBuf {
     let f = dir.join("headingd.toml");
     let text = format!(
         "[device]\npath = \"{}\"\nbaud = 115200\n[output]\nsocket = \"{}\"\n{extra}",
