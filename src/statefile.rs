@@ -30,7 +30,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     };
     fs::create_dir_all(&dir)?;
     let tmp = tmp_path(path);
-    {
+    let written = (|| {
         let mut f = OpenOptions::new()
             .write(true)
             .create(true)
@@ -38,8 +38,13 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
             .open(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
+        fs::rename(&tmp, path)
+    })();
+    if let Err(e) = written {
+        // a half-written temporary file is of no use to anyone
+        let _ = fs::remove_file(&tmp);
+        return Err(e);
     }
-    fs::rename(&tmp, path)?;
     File::open(&dir)?.sync_all()
 }
 
@@ -72,12 +77,28 @@ pub fn set_aside(path: &Path, now_unix_s: u64) -> Option<PathBuf> {
 /// Reads the state without touching the file (for `calibration show`):
 /// `Ok(None)` if there is none, `Err(reason)` if it is unusable.
 pub fn peek(path: &Path) -> Result<Option<CalState>, String> {
-    let text = match fs::read(path) {
-        Ok(t) => t,
+    match read(path) {
+        Ok(None) => Ok(None),
+        Ok(Some(text)) => parse(&text).map(Some),
+        Err(e) => Err(e),
+    }
+}
+
+/// The file's bytes; `Ok(None)` if there is none. Anything but a regular
+/// file (a FIFO, a device, a directory) is refused without being opened,
+/// so reading never waits.
+fn read(path: &Path) -> Result<Option<Vec<u8>>, String> {
+    match fs::metadata(path) {
+        Ok(md) if !md.is_file() => return Err("not a regular file".into()),
+        Ok(_) => {}
         Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(None),
         Err(e) => return Err(format!("cannot read: {e}")),
-    };
-    parse(&text).map(Some)
+    }
+    match fs::read(path) {
+        Ok(t) => Ok(Some(t)),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(format!("cannot read: {e}")),
+    }
 }
 
 fn parse(text: &[u8]) -> Result<CalState, String> {
@@ -95,77 +116,127 @@ fn parse(text: &[u8]) -> Result<CalState, String> {
     }
 }
 
+/// Reads the state. A file that cannot be read or is not a state is moved
+/// aside (kept for a person); if it cannot be moved either, `moved_to` is
+/// `None` and the file must not be written over.
 pub fn load(path: &Path) -> Loaded {
-    let text = match fs::read(path) {
-        Ok(t) => t,
-        Err(e) if e.kind() == io::ErrorKind::NotFound => return Loaded::Missing,
-        Err(e) => {
-            return Loaded::Bad {
-                reason: format!("cannot read: {e}"),
-                moved_to: None,
-            }
-        }
-    };
     let now = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_secs());
-    match parse(&text) {
-        Ok(s) => Loaded::Ok(Box::new(s)),
-        Err(reason) => Loaded::Bad {
-            reason,
-            moved_to: set_aside(path, now),
+    let bad = |reason: String| Loaded::Bad {
+        reason,
+        moved_to: set_aside(path, now),
+    };
+    match read(path) {
+        Ok(None) => Loaded::Missing,
+        Ok(Some(text)) => match parse(&text) {
+            Ok(s) => Loaded::Ok(Box::new(s)),
+            Err(reason) => bad(reason),
         },
+        Err(reason) => bad(reason),
     }
 }
 
 /// Saves periodically from a writer thread: the serial thread only
 /// serialises (about a millisecond) and hands the bytes over; a save that
-/// finds the writer still busy is skipped and made at the next chance.
+/// finds the writer still busy is made at the next chance. The state
+/// counts as saved only once the writer reports the file written; a failed
+/// save (disk full, read-only) is reported and tried again after
+/// [`RETRY_AFTER`] (or the interval, if shorter), and the save at stop is
+/// then made.
 pub struct Saver {
     path: PathBuf,
     interval: Duration,
     last: Option<Instant>,
-    last_learned: Option<u64>,
-    tx: Option<mpsc::SyncSender<Vec<u8>>>,
+    /// `learned` of the newest state on disk.
+    saved_learned: Option<u64>,
+    /// `learned` of the state the writer has now, if any.
+    in_flight: Option<u64>,
+    /// When the last failed save was reported.
+    failed_at: Option<Instant>,
+    /// Saves that failed since the start.
+    pub failures: u64,
+    tx: Option<mpsc::SyncSender<(u64, Vec<u8>)>>,
+    done: mpsc::Receiver<(u64, io::Result<()>)>,
     writer: Option<std::thread::JoinHandle<()>>,
 }
 
+/// A failed save is tried again after this long at most.
+pub const RETRY_AFTER: Duration = Duration::from_secs(10);
+
 impl Saver {
     pub fn new(path: PathBuf, interval: Duration) -> io::Result<Saver> {
-        let (tx, rx) = mpsc::sync_channel::<Vec<u8>>(1);
+        let (tx, rx) = mpsc::sync_channel::<(u64, Vec<u8>)>(1);
+        let (done_tx, done) = mpsc::channel();
         let p = path.clone();
-        let writer = std::thread::Builder::new().name("state-writer".into()).spawn(move || {
-            for bytes in rx {
-                match write_atomic(&p, &bytes) {
-                    Ok(()) => tracing::debug!(path = %p.display(), "calibration saved"),
-                    Err(e) => tracing::warn!(path = %p.display(), error = %e, "cannot save the calibration"),
+        let writer = std::thread::Builder::new()
+            .name("state-writer".into())
+            .spawn(move || {
+                for (learned, bytes) in rx {
+                    if done_tx.send((learned, write_atomic(&p, &bytes))).is_err() {
+                        break;
+                    }
                 }
-            }
-        })?;
+            })?;
         Ok(Saver {
             path,
             interval,
             last: None,
-            last_learned: None,
+            saved_learned: None,
+            in_flight: None,
+            failed_at: None,
+            failures: 0,
             tx: Some(tx),
+            done,
             writer: Some(writer),
         })
     }
 
     /// The first save waits a full interval; a restored state counts as saved.
     pub fn mark_saved(&mut self, learned: u64) {
-        self.last_learned = Some(learned);
+        self.saved_learned = Some(learned);
     }
 
-    /// Saves if the interval has passed and the calibration learned since.
+    /// What the writer finished since the last look.
+    fn collect(&mut self, now: Instant) {
+        while let Ok((learned, r)) = self.done.try_recv() {
+            self.in_flight = None;
+            match r {
+                Ok(()) => {
+                    if self.failed_at.take().is_some() {
+                        tracing::info!(path = %self.path.display(), "calibration saved again after failures");
+                    } else {
+                        tracing::debug!(path = %self.path.display(), "calibration saved");
+                    }
+                    self.saved_learned = Some(learned);
+                }
+                Err(e) => {
+                    self.failures += 1;
+                    self.failed_at = Some(now);
+                    tracing::warn!(path = %self.path.display(), error = %e, failures = self.failures, "cannot save the calibration; it stays unsaved and is tried again");
+                }
+            }
+        }
+    }
+
+    /// Saves if the interval has passed (or a failed save is due again)
+    /// and the calibration learned since the last save on disk.
     pub fn maybe_save(
         &mut self,
         now: Instant,
         learned: u64,
         state: impl FnOnce() -> Option<CalState>,
     ) {
+        self.collect(now);
         let last = *self.last.get_or_insert(now);
-        if now.duration_since(last) < self.interval || self.last_learned == Some(learned) {
+        let wait = match self.failed_at {
+            Some(_) => self.interval.min(RETRY_AFTER),
+            None => self.interval,
+        };
+        if now.duration_since(last) < wait
+            || self.saved_learned == Some(learned)
+            || self.in_flight.is_some()
+        {
             return;
         }
         let Some(st) = state() else { return };
@@ -173,22 +244,24 @@ impl Saver {
             return;
         };
         if let Some(tx) = &self.tx {
-            if tx.try_send(bytes).is_ok() {
+            if tx.try_send((learned, bytes)).is_ok() {
                 self.last = Some(now);
-                self.last_learned = Some(learned);
+                self.in_flight = Some(learned);
             }
         }
     }
 
-    /// The last save, made now and waited for (shutdown). Only if changed.
+    /// The last save, made now and waited for (shutdown), unless the file
+    /// already holds this state.
     pub fn finish(mut self, learned: u64, state: Option<CalState>) -> io::Result<()> {
         // let the writer drain first so the final state lands last
         drop(self.tx.take());
         if let Some(w) = self.writer.take() {
             let _ = w.join();
         }
+        self.collect(Instant::now());
         match state {
-            Some(st) if self.last_learned != Some(learned) => save(&self.path, &st),
+            Some(st) if self.saved_learned != Some(learned) => save(&self.path, &st),
             _ => Ok(()),
         }
     }

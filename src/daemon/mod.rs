@@ -110,8 +110,10 @@ impl DaemonHandle {
                 stats: stats.clone(),
             };
             let mut pipeline = Pipeline::new(cfg.core.clone());
-            restore_calibration(&cfg, &mut pipeline);
-            let cfg = cfg.clone();
+            let mut cfg = cfg.clone();
+            if !restore_calibration(&cfg, &mut pipeline) {
+                cfg.state_file = None;
+            }
             let notifier = notify::Notifier::from_env();
             std::thread::Builder::new()
                 .name("serial".into())
@@ -177,26 +179,39 @@ impl DaemonHandle {
 }
 
 /// Continues from the configured state file, if any; any problem with it is
-/// said once and means a fresh start.
-pub(crate) fn restore_calibration(cfg: &Config, pipeline: &mut Pipeline) {
+/// said once and means a fresh start. Returns whether the file may be
+/// written: not when it is there, could not be used, and could not be moved
+/// aside (what could not be read is never written over).
+pub(crate) fn restore_calibration(cfg: &Config, pipeline: &mut Pipeline) -> bool {
     use crate::statefile::{load, set_aside, Loaded};
-    let Some(path) = &cfg.state_file else { return };
+    let Some(path) = &cfg.state_file else {
+        return true;
+    };
+    let unusable = |reason: &str, moved_to: Option<std::path::PathBuf>| {
+        if moved_to.is_none() && std::fs::symlink_metadata(path).is_ok() {
+            tracing::error!(path = %path.display(), reason = %reason, "saved calibration not usable and cannot be moved aside; starting fresh and NOT saving, so the file is kept as it is");
+            false
+        } else {
+            tracing::warn!(path = %path.display(), moved_to = ?moved_to, reason = %reason, "saved calibration not usable; starting fresh");
+            true
+        }
+    };
     match load(path) {
         Loaded::Missing => {
-            tracing::info!(path = %path.display(), "no saved calibration; starting fresh")
+            tracing::info!(path = %path.display(), "no saved calibration; starting fresh");
+            true
         }
         Loaded::Ok(st) => match pipeline.restore_calibration(&st) {
             Ok(()) => {
-                tracing::info!(path = %path.display(), saved = %st.saved, learned = st.counters.learned, "calibration restored")
+                tracing::info!(path = %path.display(), saved = %st.saved, learned = st.counters.learned, "calibration restored");
+                true
             }
             Err(why) => {
                 let moved = set_aside(path, crate::clock::now().0 as u64 / 1_000_000);
-                tracing::warn!(path = %path.display(), moved_to = ?moved, reason = %why, "saved calibration not usable; starting fresh");
+                unusable(&why, moved)
             }
         },
-        Loaded::Bad { reason, moved_to } => {
-            tracing::warn!(path = %path.display(), moved_to = ?moved_to, reason = %reason, "saved calibration not usable; starting fresh")
-        }
+        Loaded::Bad { reason, moved_to } => unusable(&reason, moved_to),
     }
 }
 

@@ -241,9 +241,13 @@ impl Reader<'_> {
             tracing::info!("core or state file settings changed; the calibration is saved and restored under the new ones");
             self.finish_saver();
             let mut p = Pipeline::new(new.core.clone());
-            super::restore_calibration(&new, &mut p);
+            let writable = super::restore_calibration(&new, &mut p);
             self.pipeline = p;
-            self.saver = start_saver(&new, &self.pipeline);
+            self.saver = if writable {
+                start_saver(&new, &self.pipeline)
+            } else {
+                None
+            };
         } else if new.save_interval != self.cfg.save_interval {
             self.finish_saver();
             self.saver = start_saver(&new, &self.pipeline);

@@ -17,7 +17,7 @@ use super::stats::Stats;
 use headingd_core::report::Version;
 use std::io;
 use std::io::{Read, Write};
-use std::os::unix::fs::{MetadataExt, PermissionsExt};
+use std::os::unix::fs::{FileTypeExt, MetadataExt, PermissionsExt};
 use std::os::unix::io::AsRawFd;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -74,19 +74,33 @@ impl SocketId {
     }
 }
 
-/// Binds the socket: a stale file left by a crash is replaced, a socket some
-/// other process still serves is refused. Mode 0660 and group `gid` before
+/// Binds the socket: a stale socket file left by a crash is replaced; a
+/// socket some other process still serves (even one whose backlog is full),
+/// and any file that is not a socket, are refused. Mode 0660 and group `gid` before
 /// the file appears at `path`.
 pub fn bind(path: &Path, gid: Option<u32>) -> io::Result<(UnixListener, SocketId)> {
-    if std::fs::symlink_metadata(path).is_ok() {
-        if std::os::unix::net::UnixStream::connect(path).is_ok() {
+    match std::fs::symlink_metadata(path) {
+        Ok(md) if !md.file_type().is_socket() => {
             return Err(io::Error::new(
-                io::ErrorKind::AddrInUse,
-                format!("{} is served by another process", path.display()),
+                io::ErrorKind::AlreadyExists,
+                format!(
+                    "{} exists and is not a socket; refusing to replace it (only a stale socket is replaced)",
+                    path.display()
+                ),
             ));
         }
-        std::fs::remove_file(path)?;
-        tracing::info!(socket = %path.display(), "replaced a stale socket file");
+        Ok(_) => {
+            if crate::sys::unix_socket_listened(path)? {
+                return Err(io::Error::new(
+                    io::ErrorKind::AddrInUse,
+                    format!("{} is served by another process", path.display()),
+                ));
+            }
+            std::fs::remove_file(path)?;
+            tracing::info!(socket = %path.display(), "replaced a stale socket file");
+        }
+        Err(e) if e.kind() == io::ErrorKind::NotFound => {}
+        Err(e) => return Err(e),
     }
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),

@@ -18,6 +18,7 @@ mod common;
 mod config_ecosystem;
 mod config_file;
 mod config_ranges;
+mod data_safety;
 mod decoder_garbage;
 mod decoder_props;
 mod end_to_end;

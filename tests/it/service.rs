@@ -30,12 +30,23 @@ pub(crate) struct Daemon {
 
 impl Daemon {
     pub(crate) fn start(args: &[&str], config: &Path, env: &[(&str, &str)]) -> Daemon {
+        Daemon::start_with(args, config, env, |_| {})
+    }
+
+    /// The same with the command adjusted first (user, group).
+    pub(crate) fn start_with(
+        args: &[&str],
+        config: &Path,
+        env: &[(&str, &str)],
+        adjust: impl FnOnce(&mut Command),
+    ) -> Daemon {
         let mut cmd = headingd();
         cmd.arg("run").arg("--config").arg(config).args(args);
         cmd.env("RUST_LOG", "info").stderr(Stdio::piped());
         for (k, v) in env {
             cmd.env(k, v);
         }
+        adjust(&mut cmd);
         let mut child = cmd.spawn().unwrap();
         let err = BufReader::new(child.stderr.take().unwrap());
         let (tx, log) = mpsc::channel();
