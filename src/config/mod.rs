@@ -71,6 +71,9 @@ pub struct ServiceConfig {
     pub client_buffer_bytes: usize,
     /// Group id given to the socket file; `None` = the daemon's own.
     pub socket_gid: Option<u32>,
+    /// `output.batch_ms`: lines gathered this long go out together; zero =
+    /// each serial read's lines at once.
+    pub batch: std::time::Duration,
 }
 
 impl ServiceConfig {
@@ -81,6 +84,7 @@ impl ServiceConfig {
             max_clients: 64,
             client_buffer_bytes: 65536,
             socket_gid: None,
+            batch: std::time::Duration::ZERO,
         }
     }
 }

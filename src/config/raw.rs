@@ -136,6 +136,9 @@ pub struct RawOutput {
     pub nmea_tcp: Option<String>,
     /// Most NMEA bursts per second of sample time.
     pub nmea_rate_hz: f64,
+    /// Lines read within this many milliseconds go to clients together, in
+    /// one write per client; 0 = each serial read as it comes.
+    pub batch_ms: f64,
 }
 
 impl Default for RawOutput {
@@ -149,6 +152,7 @@ impl Default for RawOutput {
             socket_group: None,
             nmea_tcp: None,
             nmea_rate_hz: 10.0,
+            batch_ms: 0.0,
         }
     }
 }

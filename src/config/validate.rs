@@ -133,6 +133,12 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         "in (0, 100]",
         o.nmea_rate_hz,
     );
+    p.check(
+        o.batch_ms.is_finite() && (0.0..=1000.0).contains(&o.batch_ms),
+        "output.batch_ms",
+        "between 0 and 1000",
+        o.batch_ms,
+    );
     let h = &raw.heading;
     if let Some(dec) = h.declination_deg {
         p.check(
@@ -308,6 +314,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             max_clients: o.max_clients,
             client_buffer_bytes: o.client_buffer_bytes,
             socket_gid,
+            batch: std::time::Duration::from_secs_f64(o.batch_ms / 1000.0),
         },
         baud_auto: d.baud == RawBaud::Auto,
         nmea: nmea_addr.map(|addr| crate::config::NmeaOutput {

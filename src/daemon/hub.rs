@@ -1,8 +1,9 @@
 //! Fan-out from the serial thread to every client, without a thread hop.
 //!
-//! The serial thread writes each line straight into each client's socket
-//! (non-blocking `send`): the usual case costs one system call per client
-//! and wakes nobody. Only when a socket is full does the rest go to that
+//! The serial thread hands over a [`Batch`]: every line of one serial read
+//! (or of one `output.batch_ms` window), back to back in one buffer. It goes
+//! straight into each client's socket with one non-blocking `send`: the
+//! usual case costs one system call per client per batch and wakes nobody. Only when a socket is full does the rest go to that
 //! client's pending buffer (bounded; beyond it whole records are skipped and
 //! counted), and the client's task is woken to flush it when the socket
 //! drains, or to drop the client if it stays full past the timeout.
@@ -33,6 +34,64 @@ struct OutletState {
     flushing: bool,
     /// A send failed for good: the peer is gone.
     closed: bool,
+}
+
+/// Lines back to back in one buffer, with where each ends, so a client
+/// that has to skip drops whole lines.
+#[derive(Debug, Default)]
+pub struct Batch {
+    bytes: Vec<u8>,
+    ends: Vec<usize>,
+}
+
+impl Batch {
+    pub fn new() -> Batch {
+        Batch {
+            bytes: Vec::with_capacity(8192),
+            ends: Vec::with_capacity(64),
+        }
+    }
+
+    /// The buffer to append one line to; [`Batch::end_line`] closes it.
+    pub fn buf(&mut self) -> &mut Vec<u8> {
+        &mut self.bytes
+    }
+
+    /// Marks the end of the line just appended (nothing if it is empty).
+    pub fn end_line(&mut self) {
+        if self.ends.last().copied().unwrap_or(0) < self.bytes.len() {
+            self.ends.push(self.bytes.len());
+        }
+    }
+
+    /// Appends one whole line.
+    pub fn push_line(&mut self, line: &[u8]) {
+        self.bytes.extend_from_slice(line);
+        self.end_line();
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.ends.is_empty()
+    }
+
+    pub fn lines(&self) -> usize {
+        self.ends.len()
+    }
+
+    pub fn bytes(&self) -> &[u8] {
+        &self.bytes
+    }
+
+    pub fn clear(&mut self) {
+        self.bytes.clear();
+        self.ends.clear();
+    }
+
+    /// Line `i` as a byte range.
+    fn line(&self, i: usize) -> std::ops::Range<usize> {
+        let start = if i == 0 { 0 } else { self.ends[i - 1] };
+        start..self.ends[i]
+    }
 }
 
 /// What a client task gets from [`Outlet::take`].
@@ -155,37 +214,53 @@ impl Hub {
     pub fn send_status(&self, line: &[u8]) {
         let outlets = lock(&self.outlets);
         *lock(&self.status) = line.to_vec();
-        self.send_locked(&outlets, line);
+        let mut b = Batch::default();
+        b.push_line(line);
+        self.send_locked(&outlets, &b);
     }
 
     /// One record line to every client. Never blocks on a client.
     pub fn send(&self, line: &[u8]) {
-        let outlets = lock(&self.outlets);
-        self.send_locked(&outlets, line);
+        let mut b = Batch::default();
+        b.push_line(line);
+        self.send_batch(&b);
     }
 
-    fn send_locked(&self, outlets: &[Arc<Outlet>], line: &[u8]) {
+    /// Every line of `batch` to every client, in order, with one `send` per
+    /// client that keeps up. Never blocks on a client.
+    pub fn send_batch(&self, batch: &Batch) {
+        if batch.is_empty() {
+            return;
+        }
+        let outlets = lock(&self.outlets);
+        self.send_locked(&outlets, batch);
+    }
+
+    fn send_locked(&self, outlets: &[Arc<Outlet>], batch: &Batch) {
         let limit = self.limit.load(std::sync::atomic::Ordering::Relaxed);
         let limit_lines = self.limit_lines.load(std::sync::atomic::Ordering::Relaxed);
+        let bytes = batch.bytes();
         for o in outlets {
             let mut st = lock(&o.state);
             if st.closed {
                 continue;
             }
             if st.flushing || !st.pending.is_empty() {
-                if st.pending.len() + line.len() <= limit && st.pending_lines < limit_lines {
-                    st.pending.extend_from_slice(line);
-                    st.pending_lines += 1;
-                } else {
-                    Stats::add(&self.stats.records_skipped, 1);
-                }
+                let skipped = queue(&mut st, batch, 0, limit, limit_lines);
+                Stats::add(&self.stats.records_skipped, skipped);
                 continue;
             }
-            match send(o.fd, line) {
-                Ok(n) if n == line.len() => {}
+            match send(o.fd, bytes) {
+                Ok(n) if n == bytes.len() => {}
                 Ok(n) => {
-                    st.pending.extend_from_slice(&line[n..]);
+                    // the rest of a cut line always follows (a line is never
+                    // sent in part only); whole lines behind it as they fit
+                    let cut = batch.ends.partition_point(|&e| e <= n);
+                    let r = batch.line(cut);
+                    st.pending.extend_from_slice(&bytes[n..r.end]);
                     st.pending_lines += 1;
+                    let skipped = queue(&mut st, batch, cut + 1, limit, limit_lines);
+                    Stats::add(&self.stats.records_skipped, skipped);
                     o.wake.notify_one();
                 }
                 Err(e)
@@ -194,8 +269,8 @@ impl Hub {
                         std::io::ErrorKind::WouldBlock | std::io::ErrorKind::Interrupted
                     ) =>
                 {
-                    st.pending.extend_from_slice(line);
-                    st.pending_lines += 1;
+                    let skipped = queue(&mut st, batch, 0, limit, limit_lines);
+                    Stats::add(&self.stats.records_skipped, skipped);
                     o.wake.notify_one();
                 }
                 Err(_) => {
@@ -205,6 +280,28 @@ impl Hub {
             }
         }
     }
+}
+
+/// Appends the lines of `batch` from `from` on to a client's pending
+/// buffer while they fit its bounds; returns how many were skipped.
+fn queue(
+    st: &mut OutletState,
+    batch: &Batch,
+    from: usize,
+    limit: usize,
+    limit_lines: usize,
+) -> u64 {
+    let mut skipped = 0;
+    for i in from..batch.lines() {
+        let r = batch.line(i);
+        if st.pending.len() + r.len() <= limit && st.pending_lines < limit_lines {
+            st.pending.extend_from_slice(&batch.bytes()[r]);
+            st.pending_lines += 1;
+        } else {
+            skipped += 1;
+        }
+    }
+    skipped
 }
 
 #[cfg(test)]
@@ -240,5 +337,45 @@ mod tests {
         assert!(Stats::get(&stats.records_skipped) > 0);
         hub.leave(&o);
         assert_eq!(hub.clients(), 0);
+    }
+
+    #[test]
+    fn a_batch_cut_by_a_full_socket_leaves_whole_lines_in_order_and_skips_whole_ones() {
+        let (ours, mut theirs) = std::os::unix::net::UnixStream::pair().unwrap();
+        ours.set_nonblocking(true).unwrap();
+        let stats = Arc::new(Stats::default());
+        let hub = Hub::new(stats.clone(), 100_000, 1000, Vec::new());
+        let o = hub.join(ours.as_raw_fd(), b"");
+        assert!(matches!(o.take(), Take::Idle), "nothing pending at first");
+        let mut b = Batch::new();
+        for i in 0..2000 {
+            let mut line = format!("{i:04} ").into_bytes();
+            line.resize(999, b'x');
+            line.push(b'\n');
+            b.push_line(&line);
+        }
+        hub.send_batch(&b);
+        // what the socket took, then what was left pending
+        theirs.set_nonblocking(true).unwrap();
+        let mut got = Vec::new();
+        let _ = theirs.read_to_end(&mut got);
+        let in_socket = got.len();
+        assert!(in_socket > 0 && in_socket < b.bytes().len(), "{in_socket}");
+        let Take::Bytes(rest) = o.take() else {
+            panic!("the rest of the batch is pending")
+        };
+        got.extend_from_slice(&rest);
+        assert_eq!(got.len() % 1000, 0, "a line was cut for good");
+        let lines: Vec<&[u8]> = got
+            .split(|&c| c == b'\n')
+            .filter(|l| !l.is_empty())
+            .collect();
+        for (i, l) in lines.iter().enumerate() {
+            assert_eq!(&l[..5], format!("{i:04} ").as_bytes(), "line {i}");
+            assert_eq!(l.len(), 999);
+        }
+        let skipped = Stats::get(&stats.records_skipped);
+        assert!(skipped > 0, "the bound was never reached");
+        assert_eq!(lines.len() as u64 + skipped, 2000);
     }
 }

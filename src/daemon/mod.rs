@@ -2,16 +2,18 @@
 //! socket fan-out to clients.
 //!
 //! ```text
-//!  serial thread: open ─► read ─► crate::clock::now() ─► Pipeline ─► JSON lines
-//!    (device state ─► STATUS lines, systemd STATUS=/WATCHDOG=1)      │ hub: non-blocking
-//!                                                                    ▼ send to each socket
+//!  serial thread: open ─► read ─► crate::clock::now() ─► Pipeline ─► JSON lines (one batch per read
+//!    (device state ─► STATUS lines, systemd STATUS=/WATCHDOG=1)      │  or per output.batch_ms)
+//!                                                                    ▼ hub: one non-blocking send
+//!                                                                      of the batch to each socket
 //!  tokio: accept ─► one task per client: reads its input, flushes what a full socket left
 //! ```
 //! The sensor path never waits for a client: the hub's sends do not block,
 //! a client that falls behind skips whole records (counted) once its
 //! bounded pending buffer is full, and one whose socket stays full past a
 //! timeout is dropped. The usual case (clients keep up) costs one system
-//! call per client per line and no thread wake-up.
+//! call per client per serial read (or per `output.batch_ms` window) and no
+//! thread wake-up.
 //!
 //! Shutdown is ordered: stop reading (the serial thread finishes its last
 //! read and hands back the core, where the calibration is saved) → close the

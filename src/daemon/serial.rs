@@ -14,7 +14,7 @@
 //! clients as a `STATUS` record and to systemd as `STATUS=`.
 
 use super::device::{self, Backoff, Complaints, Tracker};
-use super::hub::Hub;
+use super::hub::{Batch, Hub};
 use super::notify::Notifier;
 use super::stats::Stats;
 use super::Line;
@@ -33,6 +33,10 @@ use tokio::sync::broadcast;
 
 /// Longest a read waits for data before control messages are looked at.
 const READ_TIMEOUT_MAX: Duration = Duration::from_millis(100);
+
+/// One read takes up to this much of what has arrived (a second of a
+/// 921,600-baud line fits in a few reads).
+const READ_BUFFER: usize = 16 * 1024;
 
 /// What the daemon tells the serial thread.
 #[derive(Debug)]
@@ -87,6 +91,7 @@ pub fn run(
         opens: 0,
         backoff: Backoff::default(),
         complaints: Complaints::default(),
+        batch: Batch::new(),
     };
     r.announce();
     loop {
@@ -153,6 +158,8 @@ struct Reader<'a> {
     opens: u64,
     backoff: Backoff,
     complaints: Complaints,
+    /// Lines encoded and not yet sent to clients.
+    batch: Batch,
 }
 
 impl Reader<'_> {
@@ -162,6 +169,8 @@ impl Reader<'_> {
 
     /// Sends the current state to clients, the log and systemd.
     fn announce(&mut self) {
+        // lines gathered before the change leave before it
+        self.flush();
         let mut s = Status::new(
             self.cfg.core.device.clone(),
             crate::clock::now(),
@@ -290,14 +299,41 @@ impl Reader<'_> {
         }
     }
 
+    /// Encodes records into the batch (and NMEA bursts to their server).
+    fn encode(&mut self, records: &mut Vec<Record>) {
+        for r in records.drain(..) {
+            r.write_json(self.batch.buf());
+            self.batch.end_line();
+            Stats::add(&self.out.stats.records, 1);
+            if let (Some(tx), Some(enc), Record::Att(a)) = (&self.out.nmea, self.nmea.as_mut(), &r)
+            {
+                if let Some(burst) = enc.on_att(a) {
+                    // no receivers is fine: no NMEA client right now
+                    let _ = tx.send(Line::from(burst.as_bytes()));
+                }
+            }
+        }
+    }
+
+    /// Sends the gathered lines to every client, one write each.
+    fn flush(&mut self) {
+        if !self.batch.is_empty() {
+            self.out.hub.send_batch(&self.batch);
+            self.batch.clear();
+        }
+    }
+
     fn read_until_error(
         &mut self,
         mut port: TTYPort,
         control: &mpsc::Receiver<Control>,
     ) -> io::Result<Control> {
-        let mut buf = [0u8; 4096];
+        let mut buf = vec![0u8; READ_BUFFER];
         let mut records = Vec::new();
-        let mut line = Vec::with_capacity(1024);
+        let window = self.cfg.service.batch;
+        let idle_timeout = self.read_timeout();
+        // when the lines gathered so far are due to leave
+        let mut due: Option<Instant> = None;
         loop {
             if let Some(s) = self.saver.as_mut() {
                 let p = &self.pipeline;
@@ -306,14 +342,36 @@ impl Reader<'_> {
                 });
             }
             match control.try_recv() {
-                Ok(c) => return Ok(c),
-                Err(mpsc::TryRecvError::Disconnected) => return Ok(Control::Stop),
+                Ok(c) => {
+                    self.flush();
+                    return Ok(c);
+                }
+                Err(mpsc::TryRecvError::Disconnected) => {
+                    self.flush();
+                    return Ok(Control::Stop);
+                }
                 Err(mpsc::TryRecvError::Empty) => {}
+            }
+            // With a batch window open, sleep to its end and take in one
+            // read whatever arrived meanwhile: one wake-up per window, not
+            // per cycle. Otherwise wait for the next bytes.
+            let timeout = match due {
+                Some(d) => {
+                    let left = d.saturating_duration_since(Instant::now());
+                    if !left.is_zero() {
+                        std::thread::sleep(left);
+                    }
+                    Duration::ZERO
+                }
+                None => idle_timeout,
+            };
+            if port.timeout() != timeout {
+                let _ = port.set_timeout(timeout);
             }
             let read = port.read(&mut buf);
             let now = Instant::now();
-            match read {
-                Ok(0) => return Err(io::Error::new(io::ErrorKind::UnexpectedEof, "end of file")),
+            let result = match read {
+                Ok(0) => Err(io::Error::new(io::ErrorKind::UnexpectedEof, "end of file")),
                 Ok(n) => {
                     let host_time = crate::clock::now();
                     self.capture.record(&buf[..n]);
@@ -324,20 +382,11 @@ impl Reader<'_> {
                         self.set_error(None);
                         self.announce();
                     }
-                    for r in records.drain(..) {
-                        line.clear();
-                        r.write_json(&mut line);
-                        Stats::add(&self.out.stats.records, 1);
-                        self.out.hub.send(&line);
-                        if let (Some(tx), Some(enc), Record::Att(a)) =
-                            (&self.out.nmea, self.nmea.as_mut(), &r)
-                        {
-                            if let Some(burst) = enc.on_att(a) {
-                                // no receivers is fine: no NMEA client right now
-                                let _ = tx.send(Line::from(burst.as_bytes()));
-                            }
-                        }
+                    self.encode(&mut records);
+                    if due.is_none() && !self.batch.is_empty() && !window.is_zero() {
+                        due = Some(now + window);
                     }
+                    Ok(())
                 }
                 // serialport's timeout means "no data", not an error
                 Err(e)
@@ -346,9 +395,17 @@ impl Reader<'_> {
                         io::ErrorKind::TimedOut
                             | io::ErrorKind::Interrupted
                             | io::ErrorKind::WouldBlock
-                    ) => {}
-                Err(e) => return Err(e),
+                    ) =>
+                {
+                    Ok(())
+                }
+                Err(e) => Err(e),
+            };
+            if due.is_none_or(|d| now >= d) || result.is_err() {
+                self.flush();
+                due = None;
             }
+            result?;
             if self.tracker.tick(now) {
                 // no old heading is presented as new: drop the cut cycle
                 self.pipeline.discard_partial();

@@ -21,6 +21,7 @@ mod decoder_garbage;
 mod decoder_props;
 mod end_to_end;
 mod estimator_guard;
+mod fanout;
 mod faults;
 mod golden;
 mod gpsd;
