@@ -334,6 +334,8 @@ impl Reader<'_> {
         let idle_timeout = self.read_timeout();
         // when the lines gathered so far are due to leave
         let mut due: Option<Instant> = None;
+        // the last read found bytes
+        let mut streaming = false;
         loop {
             if let Some(s) = self.saver.as_mut() {
                 let p = &self.pipeline;
@@ -352,9 +354,13 @@ impl Reader<'_> {
                 }
                 Err(mpsc::TryRecvError::Empty) => {}
             }
-            // With a batch window open, sleep to its end and take in one
-            // read whatever arrived meanwhile: one wake-up per window, not
-            // per cycle. Otherwise wait for the next bytes.
+            // With a batch window, while bytes keep coming, sleep to the
+            // window's end and take in one read whatever arrived meanwhile:
+            // one wake-up per window, not per cycle. Without a window, or
+            // once a read found nothing, wait for the next bytes.
+            if due.is_none() && streaming && !window.is_zero() {
+                due = Some(Instant::now() + window);
+            }
             let timeout = match due {
                 Some(d) => {
                     let left = d.saturating_duration_since(Instant::now());
@@ -383,6 +389,7 @@ impl Reader<'_> {
                         self.announce();
                     }
                     self.encode(&mut records);
+                    streaming = true;
                     if due.is_none() && !self.batch.is_empty() && !window.is_zero() {
                         due = Some(now + window);
                     }
@@ -397,6 +404,7 @@ impl Reader<'_> {
                             | io::ErrorKind::WouldBlock
                     ) =>
                 {
+                    streaming = false;
                     Ok(())
                 }
                 Err(e) => Err(e),
