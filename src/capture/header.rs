@@ -5,7 +5,7 @@ use headingd_core::time::Timestamp;
 
 pub const MAGIC: &str = "# headingd capture 1\n";
 /// Longest header read back; anything longer is not one of ours.
-const MAX_HEADER: usize = 4096;
+pub const MAX_HEADER: usize = 4096;
 
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Header {

@@ -8,15 +8,21 @@
 //! are replayed as one stream, in the order given. A file without a header
 //! (`headingd sim --output`) is raw bytes: the configuration says what they
 //! are, and the clock starts at the Unix epoch.
+//!
+//! The files are read in chunks and each chunk's records are written as
+//! they come: memory stays the same whatever the files' size. On a terminal
+//! (or with `--progress`) a line a second on stderr says how far it is.
 
 use super::ConfigArg;
+use headingd::capture::header::MAX_HEADER;
 use headingd::capture::Header;
 use headingd::config::{self, Overrides};
 use headingd_core::pipeline::Pipeline;
 use headingd_core::protocol::ProtocolSetting;
 use headingd_core::time::Timestamp;
-use std::io::Write;
-use std::path::PathBuf;
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -35,19 +41,154 @@ pub struct Args {
     /// state reached at the end of the file there.
     #[arg(long, value_name = "PATH")]
     pub state_file: Option<PathBuf>,
+    /// Samples, rate and time left on stderr once a second (the default
+    /// when stderr is a terminal).
+    #[arg(long)]
+    pub progress: bool,
+}
+
+/// Bytes read from a file at a time.
+const CHUNK: usize = 64 * 1024;
+
+/// An open input file: the bytes after its header come from `rest` first.
+struct Input {
+    file: std::fs::File,
+    name: PathBuf,
+    rest: Vec<u8>,
+    /// Bytes of the capture header (0 for a raw file).
+    header_len: u64,
+}
+
+impl Input {
+    /// Opens `path` and reads just enough to split off a capture header.
+    fn open(path: &Path) -> Result<(Input, Option<Header>), String> {
+        let err = |e: std::io::Error| format!("{}: {e}", path.display());
+        let mut file = std::fs::File::open(path).map_err(err)?;
+        // a header is at most MAX_HEADER bytes; read that much (or all)
+        let mut head = Vec::with_capacity(MAX_HEADER);
+        (&mut file)
+            .take(MAX_HEADER as u64)
+            .read_to_end(&mut head)
+            .map_err(err)?;
+        let (h, body) = Header::split(&head);
+        let rest = body.to_vec();
+        Ok((
+            Input {
+                file,
+                name: path.to_path_buf(),
+                header_len: (head.len() - rest.len()) as u64,
+                rest,
+            },
+            h,
+        ))
+    }
+
+    /// The next bytes into `buf` (replacing its contents); empty at the end.
+    fn next(&mut self, buf: &mut Vec<u8>) -> Result<(), String> {
+        buf.clear();
+        if !self.rest.is_empty() {
+            std::mem::swap(buf, &mut self.rest);
+            return Ok(());
+        }
+        buf.resize(CHUNK, 0);
+        let n = loop {
+            match self.file.read(buf) {
+                Ok(n) => break n,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => return Err(format!("{}: {e}", self.name.display())),
+            }
+        };
+        buf.truncate(n);
+        Ok(())
+    }
+}
+
+/// The once-a-second progress line.
+struct Progress {
+    started: Instant,
+    next: Instant,
+    total_bytes: u64,
+    /// Overwrite one line (a terminal) or write a line each time.
+    terminal: bool,
+    shown: bool,
+}
+
+impl Progress {
+    fn new(total_bytes: u64, terminal: bool) -> Progress {
+        let now = Instant::now();
+        Progress {
+            started: now,
+            next: now + Duration::from_secs(1),
+            total_bytes,
+            terminal,
+            shown: false,
+        }
+    }
+
+    fn tick(&mut self, bytes: u64, samples: u64) {
+        let now = Instant::now();
+        if now >= self.next {
+            self.next = now + Duration::from_secs(1);
+            self.show(now, bytes, samples);
+        }
+    }
+
+    fn show(&mut self, now: Instant, bytes: u64, samples: u64) {
+        let secs = now.duration_since(self.started).as_secs_f64().max(1e-9);
+        let done = bytes as f64 / (self.total_bytes as f64).max(1.0);
+        let eta = if done > 0.0 {
+            secs * (1.0 - done) / done
+        } else {
+            f64::NAN
+        };
+        let text = format!(
+            "replay: {samples} samples, {:.0} samples/s, {:.0} % of {} bytes, ETA {:.0} s",
+            samples as f64 / secs,
+            done * 100.0,
+            self.total_bytes,
+            eta
+        );
+        let mut err = std::io::stderr().lock();
+        let _ = if self.terminal {
+            write!(err, "\r{text}\x1b[K")
+        } else {
+            writeln!(err, "{text}")
+        };
+        self.shown = true;
+    }
+
+    /// The end: a terminal's line is cleared before the summary; a log
+    /// gets the final figures.
+    fn done(&mut self, bytes: u64, samples: u64) {
+        if self.terminal {
+            if self.shown {
+                eprint!("\r\x1b[K");
+            }
+        } else {
+            self.show(Instant::now(), bytes, samples);
+        }
+    }
 }
 
 pub fn run(a: Args) -> Result<(), String> {
     let mut cfg = config::load(a.config.config.as_deref(), &Overrides::default())
         .map_err(|e| e.to_string())?;
-    let mut data = Vec::new();
+    // the first file's header says what the bytes are; every file's
+    // header is skipped
+    let mut inputs = Vec::with_capacity(a.files.len());
     let mut first: Option<Header> = None;
-    for f in &a.files {
-        let bytes = std::fs::read(f).map_err(|e| format!("{}: {e}", f.display()))?;
-        let (h, body) = Header::split(&bytes);
-        data.extend_from_slice(body);
-        if first.is_none() {
+    let mut total_bytes = 0u64;
+    for (i, f) in a.files.iter().enumerate() {
+        total_bytes += std::fs::metadata(f)
+            .map_err(|e| format!("{}: {e}", f.display()))?
+            .len();
+        if i == 0 {
+            let (input, h) = Input::open(f)?;
             first = h;
+            inputs.push(Some(input));
+        } else {
+            // opened when its turn comes
+            inputs.push(None);
         }
     }
     let header = first.unwrap_or_default();
@@ -93,9 +234,32 @@ pub fn run(a: Args) -> Result<(), String> {
         }
         Ok(())
     };
-    for chunk in data.chunks(4096) {
-        p.push(chunk, start, &mut records);
-        emit(&mut records).map_err(|e| e.to_string())?;
+    let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let mut progress = (a.progress || terminal).then(|| Progress::new(total_bytes, terminal));
+    let mut chunk = Vec::with_capacity(CHUNK);
+    let (mut body_bytes, mut read_bytes) = (0u64, 0u64);
+    for (slot, f) in inputs.iter_mut().zip(&a.files) {
+        let mut input = match slot.take() {
+            Some(i) => i,
+            None => Input::open(f)?.0,
+        };
+        read_bytes += input.header_len;
+        loop {
+            input.next(&mut chunk)?;
+            if chunk.is_empty() {
+                break;
+            }
+            body_bytes += chunk.len() as u64;
+            read_bytes += chunk.len() as u64;
+            p.push(&chunk, start, &mut records);
+            emit(&mut records).map_err(|e| e.to_string())?;
+            if let Some(pr) = progress.as_mut() {
+                pr.tick(read_bytes, p.counters().samples);
+            }
+        }
+    }
+    if let Some(pr) = progress.as_mut() {
+        pr.done(read_bytes, p.counters().samples);
     }
     p.finish(&mut records);
     emit(&mut records).map_err(|e| e.to_string())?;
@@ -107,7 +271,7 @@ pub fn run(a: Args) -> Result<(), String> {
     let c = p.counters();
     eprintln!(
         "replay: {} bytes, {} samples, {} records ({} ATT) in {:.3} s = {:.0} samples/s; protocol {}; dropped bytes: header {} type {} checksum {} length {} malformed {}",
-        data.len(),
+        body_bytes,
         c.samples,
         n_rec,
         n_att,

@@ -29,6 +29,7 @@ mod mounting;
 mod nmea;
 mod pacing;
 mod protocols;
+mod replay_stream;
 mod service;
 mod support;
 mod tools;
