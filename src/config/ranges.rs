@@ -112,6 +112,7 @@ pub fn keys(raw: &RawConfig) -> Vec<Key> {
             o.client_buffer_bytes as f64,
             Range::closed(4096.0, f64::from(16u32 << 20)),
         ),
+        key("output.batch_ms", o.batch_ms, Range::closed(0.0, 1000.0)),
         key(
             "output.nmea_rate_hz",
             o.nmea_rate_hz,

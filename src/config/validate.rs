@@ -205,6 +205,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             max_clients: o.max_clients,
             client_buffer_bytes: o.client_buffer_bytes,
             socket_gid,
+            batch: std::time::Duration::from_secs_f64(o.batch_ms / 1000.0),
         },
         baud_auto: d.baud == RawBaud::Auto,
         nmea: nmea_addr.map(|addr| crate::config::NmeaOutput {
