@@ -106,6 +106,7 @@ pub fn scenario_config(sc: &Scenario, device: &Path, dir: &Path) -> Config {
         nmea: None,
         capture: None,
         witmotion_setup: Default::default(),
+        outputs: Default::default(),
         service: crate::config::ServiceConfig {
             // as client_queue above: room for every record of the run, so a
             // client reading a fast-fed stream (speed 0) skips none

@@ -6,6 +6,7 @@
 
 pub mod forms;
 pub mod locate;
+pub mod outputs;
 pub mod raw;
 pub mod validate;
 
@@ -49,6 +50,8 @@ pub struct Config {
     /// WitMotion registers to write after each open (empty = write nothing).
     pub witmotion_setup: headingd_core::protocol::witmotion::command::Setup,
     pub service: ServiceConfig,
+    /// gpsd over TCP, and the other network outputs.
+    pub outputs: outputs::NetOutputs,
 }
 
 /// What `[output] nmea_tcp` and its companions configure.

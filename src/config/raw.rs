@@ -136,6 +136,8 @@ pub struct RawOutput {
     pub nmea_tcp: Option<String>,
     /// Most NMEA bursts per second of sample time.
     pub nmea_rate_hz: f64,
+    /// gpsd's JSON protocol over TCP: address to listen on; absent = off.
+    pub gpsd_tcp: Option<String>,
 }
 
 impl Default for RawOutput {
@@ -149,6 +151,7 @@ impl Default for RawOutput {
             socket_group: None,
             nmea_tcp: None,
             nmea_rate_hz: 10.0,
+            gpsd_tcp: None,
         }
     }
 }

@@ -236,6 +236,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         "in (0, 1]",
         m.rls.forgetting,
     );
+    let outputs = super::outputs::validate(o, &mut p.0);
     if !p.0.is_empty() {
         return Err(ConfigError(p.0.join("\n")));
     }
@@ -323,6 +324,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             max_file_bytes: c.max_file_bytes,
             max_files: c.max_files,
         }),
+        outputs,
     })
 }
 

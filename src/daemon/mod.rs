@@ -18,12 +18,16 @@
 //! clients → remove the socket file.
 
 pub mod device;
+pub mod gpsd_proto;
+pub mod gpsd_tcp;
 pub mod hub;
 pub mod nmea_server;
 pub mod notify;
 pub mod serial;
 pub mod server;
+pub mod sockopt;
 pub mod stats;
+pub mod tap;
 
 use crate::config::{Config, ConfigError};
 use headingd_core::pipeline::Pipeline;
@@ -52,6 +56,10 @@ pub struct DaemonHandle {
     socket_id: server::SocketId,
     /// The NMEA 0183 TCP server, when configured.
     pub nmea: Option<crate::daemon::nmea_server::NmeaServer>,
+    /// gpsd's JSON protocol over TCP, when configured.
+    pub gpsd: Option<gpsd_tcp::GpsdServer>,
+    /// The hub's lines for the network outputs, when any is configured.
+    tap: Option<tap::Tap>,
 }
 
 impl DaemonHandle {
@@ -102,6 +110,31 @@ impl DaemonHandle {
             }
             None => (None, None),
         };
+        let tap = if cfg.outputs.any() {
+            Some(tap::Tap::start(
+                hub.clone(),
+                cfg.client_queue,
+                cfg.service.client_buffer_bytes,
+                stop_server.subscribe(),
+            )?)
+        } else {
+            None
+        };
+        let gpsd = match (&cfg.outputs.gpsd_tcp, &tap) {
+            (Some(addr), Some(tap)) => Some(gpsd_tcp::start(
+                *addr,
+                tap.subscribe(),
+                stop_server.subscribe(),
+                settings.subscribe(),
+                cfg.client_queue,
+                gpsd_proto::DeviceInfo {
+                    path: cfg.core.device.to_string(),
+                    bps: cfg.baud,
+                    cycle_s: 1.0 / cfg.rate_hz,
+                },
+            )?),
+            _ => None,
+        };
         let (control, control_rx) = mpsc::channel();
         let serial = {
             let out = Outputs {
@@ -129,6 +162,8 @@ impl DaemonHandle {
             cfg,
             socket_id,
             nmea,
+            gpsd,
+            tap,
         })
     }
 
@@ -169,6 +204,12 @@ impl DaemonHandle {
         let _ = (&mut self.server).await;
         if let Some(n) = self.nmea.take() {
             n.join().await;
+        }
+        if let Some(g) = self.gpsd.take() {
+            g.join().await;
+        }
+        if let Some(t) = self.tap.take() {
+            t.join().await;
         }
         self.socket_id.remove_if_ours(&self.cfg.socket);
         tracing::info!("headingd stopped");

@@ -24,6 +24,7 @@ mod estimator_guard;
 mod faults;
 mod golden;
 mod gpsd;
+mod gpsd_json;
 mod mounting;
 mod nmea;
 mod pacing;
