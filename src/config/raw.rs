@@ -160,7 +160,7 @@ impl Default for RawOutput {
 #[serde(deny_unknown_fields, default)]
 pub struct RawHeading {
     /// Magnetic declination, degrees, east positive: heading = mheading + this.
-    /// Absent: from the World Magnetic Model when `[location]` is set, else 0.
+    /// Absent: from the World Magnetic Model when `[location]` is set, else unknown (no true heading).
     pub declination_deg: Option<f64>,
 }
 

@@ -71,12 +71,13 @@ impl DaemonHandle {
         let stats = Arc::new(Stats::default());
         let first = {
             let mut b = Vec::new();
-            Status::new(
+            let mut s = Status::new(
                 cfg.core.device.clone(),
                 crate::clock::now(),
                 DeviceState::Opening,
-            )
-            .write_json(&mut b);
+            );
+            s.heading_note = cfg.core.heading_note();
+            s.write_json(&mut b);
             b
         };
         let hub = Arc::new(hub::Hub::new(

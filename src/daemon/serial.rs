@@ -169,6 +169,7 @@ impl Reader<'_> {
         );
         s.error = self.status_error.clone();
         s.opens = self.opens;
+        s.heading_note = self.cfg.core.heading_note();
         let mut buf = Vec::with_capacity(160);
         s.write_json(&mut buf);
         self.out.hub.send_status(&buf);

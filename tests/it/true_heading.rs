@@ -89,3 +89,50 @@ fn outside_the_models_years_there_is_no_true_heading() {
         "a true heading from an expired model"
     );
 }
+
+/// With neither `heading.declination_deg` nor `[location]`, the daemon's
+/// socket serves `mheading` and no `heading` (a magnetic heading is not a
+/// true one: at Harbin it would be 11° off), and `CAL` and `STATUS` say
+/// why and how to set one; the default configuration file is such a case.
+#[test]
+fn without_a_declination_heading_is_omitted_and_status_and_cal_say_why() {
+    let c = headingd::config::validate::validate(&Default::default()).unwrap();
+    assert!(
+        !c.core.declination_known(),
+        "the defaults know no declination"
+    );
+    let sc = Scenario::tumble();
+    let sim = generate(&sc, 4);
+    crate::support::runtime().block_on(async {
+        let mut live = crate::support::start(&sc, "nodecl", |c| {
+            c.core.declination_set = false;
+            c.core.location = None;
+        });
+        let mut client = crate::support::client(&live.cfg).await;
+        let status = client
+            .next(std::time::Duration::from_secs(5))
+            .await
+            .unwrap()
+            .unwrap();
+        assert_eq!(status["class"], "STATUS");
+        let note = status["heading_note"].as_str().expect("STATUS says why");
+        assert!(
+            note.contains("heading.declination_deg") && note.contains("[location]"),
+            "{note}"
+        );
+        let w = crate::support::feed(&mut live.link, Protocol::Witmotion, &sc, &sim, 0.0);
+        let (att, cal) = crate::support::collect(&mut client, 600).await;
+        w.finish().unwrap();
+        live.daemon.shutdown().await;
+        let magnetic = att.iter().filter(|a| a["mheading"].is_number()).count();
+        assert!(magnetic > 300, "only {magnetic} ATT with mheading");
+        assert!(
+            att.iter().all(|a| a.get("heading").is_none()),
+            "a magnetic heading served as true"
+        );
+        assert!(!cal.is_empty());
+        for c in &cal {
+            assert_eq!(c["heading_note"].as_str(), Some(note), "{c}");
+        }
+    });
+}

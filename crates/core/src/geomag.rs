@@ -85,6 +85,8 @@ pub fn check_location(loc: &Location) -> Result<(), String> {
 pub enum Declination {
     /// A configured value, degrees east.
     Fixed(f64),
+    /// Neither configured nor a place to model it at: no true heading.
+    Unknown,
     /// The model at a place; cache of (UTC day number, value).
     Model {
         at: Location,
@@ -103,6 +105,7 @@ impl Declination {
     pub fn at(&mut self, t: Timestamp) -> Option<f64> {
         match self {
             Declination::Fixed(d) => Some(*d),
+            Declination::Unknown => None,
             Declination::Model { at, cache } => {
                 let day = t.0.div_euclid(DAY_US);
                 match cache {

@@ -41,6 +41,24 @@ pub struct CoreConfig {
     pub declination_set: bool,
 }
 
+/// Why `ATT.heading` (true) is omitted when no declination is known; said
+/// in `CAL` and `STATUS` as `heading_note`.
+pub const NO_DECLINATION: &str = "heading (true) omitted: no declination known; set heading.declination_deg or [location] lat, lon (mheading is magnetic)";
+
+impl CoreConfig {
+    /// Whether a true heading can be given: a declination is configured or
+    /// the World Magnetic Model has a place to compute it at.
+    pub fn declination_known(&self) -> bool {
+        self.declination_set || self.location.is_some()
+    }
+
+    /// Why there is no true heading, when that is so for want of a
+    /// declination.
+    pub fn heading_note(&self) -> Option<&'static str> {
+        (!self.declination_known()).then_some(NO_DECLINATION)
+    }
+}
+
 impl Default for CoreConfig {
     fn default() -> CoreConfig {
         CoreConfig {
@@ -102,9 +120,10 @@ impl Pipeline {
             calibrator: Calibrator::new(cfg.calibrator.clone()),
             attitude: AttitudeEngine::new(&cfg.attitude),
             decoder: ModuleDecoder::new(cfg.protocol, cfg.scales),
-            declination: match cfg.location {
-                Some(at) if !cfg.declination_set => crate::geomag::Declination::model(at),
-                _ => crate::geomag::Declination::Fixed(cfg.declination_deg),
+            declination: match (cfg.declination_set, cfg.location) {
+                (true, _) => crate::geomag::Declination::Fixed(cfg.declination_deg),
+                (false, Some(at)) => crate::geomag::Declination::model(at),
+                (false, None) => crate::geomag::Declination::Unknown,
             },
             cfg,
             samples: Vec::new(),
@@ -198,11 +217,9 @@ impl Pipeline {
         };
         if due {
             self.last_cal = Some((s.time, status));
-            out.push(Record::Cal(Box::new(Cal::from_calibrator(
-                self.cfg.device.clone(),
-                s.time,
-                &self.calibrator,
-            ))));
+            let mut cal = Cal::from_calibrator(self.cfg.device.clone(), s.time, &self.calibrator);
+            cal.heading_note = self.cfg.heading_note();
+            out.push(Record::Cal(Box::new(cal)));
         }
     }
 

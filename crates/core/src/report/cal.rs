@@ -54,6 +54,9 @@ pub struct Cal {
     pub change_deg: Option<f64>,
     /// "none", "low" or "high".
     pub disturbance: Disturbance,
+    /// Why `ATT.heading` is omitted, when no declination is known.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub heading_note: Option<&'static str>,
 }
 
 /// Significant digits kept for M and H0.
@@ -100,6 +103,7 @@ impl Cal {
             noise_counts: q.noise_counts.map(|n| n.map(|v| round(v, 2))),
             change_deg: round_opt(q.change_deg, 4),
             disturbance: q.disturbance,
+            heading_note: None,
         }
     }
 }

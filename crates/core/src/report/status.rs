@@ -54,6 +54,9 @@ pub struct Status {
     pub error: Option<String>,
     /// Times the device was opened since the daemon started.
     pub opens: u64,
+    /// Why `ATT.heading` is omitted, when no declination is known.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub heading_note: Option<&'static str>,
 }
 
 impl Status {
@@ -65,6 +68,7 @@ impl Status {
             state,
             error: None,
             opens: 0,
+            heading_note: None,
         }
     }
 
