@@ -126,6 +126,8 @@ pub struct Saver {
     interval: Duration,
     last: Option<Instant>,
     last_learned: Option<u64>,
+    /// A trusted (mag_st "N") state was handed to the writer.
+    saved_trusted: bool,
     tx: Option<mpsc::SyncSender<Vec<u8>>>,
     writer: Option<std::thread::JoinHandle<()>>,
 }
@@ -137,7 +139,7 @@ impl Saver {
         let writer = std::thread::Builder::new().name("state-writer".into()).spawn(move || {
             for bytes in rx {
                 match write_atomic(&p, &bytes) {
-                    Ok(()) => tracing::debug!(path = %p.display(), "calibration saved"),
+                    Ok(()) => tracing::info!(path = %p.display(), "calibration saved"),
                     Err(e) => tracing::warn!(path = %p.display(), error = %e, "cannot save the calibration"),
                 }
             }
@@ -147,25 +149,32 @@ impl Saver {
             interval,
             last: None,
             last_learned: None,
+            saved_trusted: false,
             tx: Some(tx),
             writer: Some(writer),
         })
     }
 
-    /// The first save waits a full interval; a restored state counts as saved.
+    /// A restored state counts as saved.
     pub fn mark_saved(&mut self, learned: u64) {
         self.last_learned = Some(learned);
     }
 
-    /// Saves if the interval has passed and the calibration learned since.
+    /// Saves when the calibration learned since the last save and either
+    /// it is `trusted` (mag_st "N") and no trusted state was saved yet, or
+    /// the interval has passed since the last save.
     pub fn maybe_save(
         &mut self,
         now: Instant,
         learned: u64,
+        trusted: bool,
         state: impl FnOnce() -> Option<CalState>,
     ) {
         let last = *self.last.get_or_insert(now);
-        if now.duration_since(last) < self.interval || self.last_learned == Some(learned) {
+        let first_trusted = trusted && !self.saved_trusted;
+        if self.last_learned == Some(learned)
+            || (!first_trusted && now.duration_since(last) < self.interval)
+        {
             return;
         }
         let Some(st) = state() else { return };
@@ -176,6 +185,7 @@ impl Saver {
             if tx.try_send(bytes).is_ok() {
                 self.last = Some(now);
                 self.last_learned = Some(learned);
+                self.saved_trusted |= trusted;
             }
         }
     }
@@ -188,7 +198,11 @@ impl Saver {
             let _ = w.join();
         }
         match state {
-            Some(st) if self.last_learned != Some(learned) => save(&self.path, &st),
+            Some(st) if self.last_learned != Some(learned) => {
+                save(&self.path, &st)?;
+                tracing::info!(path = %self.path.display(), "calibration saved");
+                Ok(())
+            }
             _ => Ok(()),
         }
     }
@@ -270,8 +284,8 @@ mod tests {
         let st = some_state();
         let t0 = Instant::now();
         let mut s = Saver::new(p.clone(), Duration::from_secs(60)).unwrap();
-        s.maybe_save(t0, 1, || Some(st.clone()));
-        s.maybe_save(t0 + Duration::from_secs(30), 2, || {
+        s.maybe_save(t0, 1, false, || Some(st.clone()));
+        s.maybe_save(t0 + Duration::from_secs(30), 2, false, || {
             panic!("too early to serialise")
         });
         s.finish(2, Some(st.clone())).unwrap();
@@ -282,6 +296,35 @@ mod tests {
         s.mark_saved(7);
         s.finish(7, Some(st)).unwrap();
         assert!(!p.exists());
+        let _ = fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn the_first_trusted_state_is_saved_at_once_later_changes_at_the_interval() {
+        let d = dir("trusted");
+        let p = d.join("cal.json");
+        let st = some_state();
+        let t0 = Instant::now();
+        let mut s = Saver::new(p.clone(), Duration::from_secs(300)).unwrap();
+        s.mark_saved(3);
+        s.maybe_save(t0, 4, false, || panic!("not trusted, too early"));
+        let mut saved = 0;
+        s.maybe_save(t0 + Duration::from_secs(1), 5, true, || {
+            saved += 1;
+            Some(st.clone())
+        });
+        assert_eq!(saved, 1, "saved as soon as trusted");
+        s.maybe_save(t0 + Duration::from_secs(2), 6, true, || {
+            panic!("trusted again: waits for the interval")
+        });
+        s.maybe_save(t0 + Duration::from_secs(302), 6, true, || {
+            saved += 1;
+            Some(st.clone())
+        });
+        assert_eq!(saved, 2, "a change after the interval");
+        // finish with nothing new writes nothing itself: the file is the writer's
+        s.finish(6, Some(st)).unwrap();
+        assert!(matches!(load(&p), Loaded::Ok(_)));
         let _ = fs::remove_dir_all(&d);
     }
 }

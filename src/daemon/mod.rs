@@ -17,6 +17,7 @@
 //! read and hands back the core, where the calibration is saved) → close the
 //! clients → remove the socket file.
 
+pub mod calib_log;
 pub mod device;
 pub mod gpsd_proto;
 pub mod gpsd_tcp;

@@ -98,7 +98,7 @@ async fn run(
             },
             r = listener.accept() => match r {
                 Ok((stream, peer)) => {
-                    tracing::debug!(%peer, "NMEA client connected");
+                    tracing::info!(%peer, "NMEA client connected");
                     let _ = stream.set_nodelay(true);
                     clients.spawn(client(stream, tx.subscribe(), stop.clone(), stats.clone(), write_timeout));
                 }
@@ -133,7 +133,7 @@ async fn client(
                     Ok(Err(_)) => break,
                     Err(_) => {
                         stats.clients_dropped.fetch_add(1, Ordering::Relaxed);
-                        tracing::debug!("NMEA client dropped: socket full");
+                        tracing::info!("NMEA client dropped: socket full");
                         break;
                     }
                 },
@@ -146,4 +146,5 @@ async fn client(
         }
     }
     stats.clients.fetch_sub(1, Ordering::Relaxed);
+    tracing::info!("NMEA client disconnected");
 }

@@ -20,6 +20,7 @@ use super::stats::Stats;
 use super::Line;
 use crate::config::Config;
 use crate::statefile::Saver;
+use headingd_core::calib::MagStatus;
 use headingd_core::nmea::Encoder;
 use headingd_core::pipeline::Pipeline;
 use headingd_core::report::Record;
@@ -87,6 +88,7 @@ pub fn run(
         opens: 0,
         backoff: Backoff::default(),
         complaints: Complaints::default(),
+        cal_log: Default::default(),
     };
     r.announce();
     loop {
@@ -153,6 +155,7 @@ struct Reader<'a> {
     opens: u64,
     backoff: Backoff,
     complaints: Complaints,
+    cal_log: super::calib_log::CalLog,
 }
 
 impl Reader<'_> {
@@ -302,9 +305,13 @@ impl Reader<'_> {
         loop {
             if let Some(s) = self.saver.as_mut() {
                 let p = &self.pipeline;
-                s.maybe_save(Instant::now(), p.calibrator().counters().learned, || {
-                    p.calibration_state()
-                });
+                let trusted = p.calibrator().status() == MagStatus::Normal;
+                s.maybe_save(
+                    Instant::now(),
+                    p.calibrator().counters().learned,
+                    trusted,
+                    || p.calibration_state(),
+                );
             }
             match control.try_recv() {
                 Ok(c) => return Ok(c),
@@ -326,6 +333,7 @@ impl Reader<'_> {
                         self.announce();
                     }
                     for r in records.drain(..) {
+                        self.cal_log.observe(&r);
                         line.clear();
                         r.write_json(&mut line);
                         Stats::add(&self.out.stats.records, 1);

@@ -134,7 +134,7 @@ pub async fn accept_loop(
                     let s = settings.borrow().clone();
                     if *stats.clients.borrow() >= s.max_clients as u64 {
                         Stats::add(&stats.clients_refused, 1);
-                        tracing::debug!(max_clients = s.max_clients, "client refused: too many clients");
+                        tracing::info!(max_clients = s.max_clients, "client refused: too many clients");
                         clients.spawn(refuse(stream, s.max_clients));
                         continue;
                     }
@@ -142,6 +142,7 @@ pub async fn accept_loop(
                     // even for a burst of connects
                     stats.clients.send_modify(|n| *n += 1);
                     Stats::add(&stats.clients_total, 1);
+                    tracing::info!(clients = *stats.clients.borrow(), "client connected");
                     // joined before anything is written: nothing sent after
                     // the connect is missed, VERSION and STATUS come first
                     set_send_buffer(&stream, s.buffer_bytes);
@@ -314,7 +315,7 @@ async fn client(
                         Ok(Ok(k)) if k > 0 => {
                             if !check.accept(&scratch[..k]) {
                                 Stats::add(&stats.clients_bad_input, 1);
-                                tracing::debug!("client closed: input is not protocol text");
+                                tracing::info!("client closed: input is not protocol text");
                                 hub.leave(&outlet);
                                 let line = error_line("input is not protocol text; closing");
                                 let _ = write_all(input.get_ref(), &line, Duration::from_millis(100)).await;
@@ -332,13 +333,14 @@ async fn client(
     }
     if result == Err(Fail::Stalled) {
         Stats::add(&stats.clients_dropped, 1);
-        tracing::debug!("client dropped: socket full");
+        tracing::info!("client dropped: socket full");
     }
     // out of the hub before the descriptor closes (the serial thread writes
     // to it), and closed before the client stops being counted
     hub.leave(&outlet);
     drop(input);
     stats.clients.send_modify(|n| *n = n.saturating_sub(1));
+    tracing::info!(clients = *stats.clients.borrow(), "client disconnected");
 }
 
 #[cfg(test)]

@@ -327,3 +327,79 @@ fn the_unit_file_passes_systemd_analyze_verify() {
         .collect();
     assert!(ours.is_empty(), "warnings:\n{}", ours.join("\n"));
 }
+
+/// The installed service keeps its calibration: the shipped file sets the
+/// state file in the unit's StateDirectory, `calibration show` looks there,
+/// and the daemon saves as soon as the calibration is first trusted ("N"),
+/// not a save interval later, logging the state change, the save and each
+/// client at INFO.
+#[test]
+fn the_calibration_is_saved_as_soon_as_it_is_trusted_and_each_step_is_logged() {
+    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/config/headingd.toml");
+    let cfg = headingd::config::load(Some(Path::new(shipped)), &Default::default()).unwrap();
+    assert_eq!(
+        cfg.state_file.as_deref(),
+        Some(Path::new("/var/lib/headingd/calibration.json"))
+    );
+    let out = headingd()
+        .args(["calibration", "--config", shipped, "show"])
+        .output()
+        .unwrap();
+    let said =
+        String::from_utf8_lossy(&out.stderr).to_string() + &String::from_utf8_lossy(&out.stdout);
+    assert!(
+        said.contains("/var/lib/headingd/calibration.json"),
+        "{said}"
+    );
+
+    let d = TempDir::new("svc-keep").unwrap();
+    let mut link = PtyLink::open(Some(&d.0.join("imu0"))).unwrap();
+    let state = d.0.join("calibration.json");
+    let cfg = config(
+        &d.0,
+        link.path(),
+        &format!(
+            "[calibration]\nstate_file = \"{}\"\nsave_interval_s = 3600\n",
+            state.display()
+        ),
+    );
+    let mut daemon = Daemon::start(&[], &cfg, &[]);
+    let sc = Scenario::tumble();
+    let sim = generate(&sc, 1);
+    let cycles = encode_cycles(&sc, &sim, &Default::default());
+    rt().block_on(async {
+        let mut c = Client::connect(&d.0.join("s.sock")).await.unwrap();
+        assert_eq!(c.next(T).await.unwrap().unwrap()["class"], "VERSION");
+        daemon.wait_log("client connected");
+        write_cycles(&mut link, &cycles);
+        next_where(
+            &mut c,
+            "CAL with mag_st N",
+            T,
+            |_| {},
+            |v| v["class"] == "CAL" && v["mag_st"] == "N",
+        )
+        .await;
+        let l = daemon.wait_log("calibration state");
+        assert!(l.contains("INFO"), "{l}");
+        let l = daemon.wait_log("mag_st=\"N\"");
+        assert!(l.contains("calibration state"), "{l}");
+        // an hour's interval: only the first trusted state explains a save now
+        let l = daemon.wait_log("calibration saved");
+        assert!(l.contains("calibration.json"), "{l}");
+        drop(c);
+        daemon.wait_log("client disconnected");
+    });
+    let out = headingd()
+        .args(["calibration", "show", "--state-file"])
+        .arg(&state)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    daemon.signal(libc::SIGTERM);
+    assert!(daemon.exit_within(Duration::from_secs(5)).success());
+}
