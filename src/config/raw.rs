@@ -139,6 +139,8 @@ pub struct RawOutput {
     /// Lines read within this many milliseconds go to clients together, in
     /// one write per client; 0 = each serial read as it comes.
     pub batch_ms: f64,
+    /// gpsd's JSON protocol over TCP: address to listen on; absent = off.
+    pub gpsd_tcp: Option<String>,
 }
 
 impl Default for RawOutput {
@@ -153,6 +155,7 @@ impl Default for RawOutput {
             nmea_tcp: None,
             nmea_rate_hz: 10.0,
             batch_ms: 0.0,
+            gpsd_tcp: None,
         }
     }
 }
@@ -161,7 +164,7 @@ impl Default for RawOutput {
 #[serde(deny_unknown_fields, default)]
 pub struct RawHeading {
     /// Magnetic declination, degrees, east positive: heading = mheading + this.
-    /// Absent: from the World Magnetic Model when `[location]` is set, else 0.
+    /// Absent: from the World Magnetic Model when `[location]` is set, else unknown (no true heading).
     pub declination_deg: Option<f64>,
 }
 

@@ -133,6 +133,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         );
     }
     let m = &raw.magnetometer;
+    let outputs = super::outputs::validate(o, &mut p.0);
     if !p.0.is_empty() {
         return Err(ConfigError(p.0.join("\n")));
     }
@@ -221,6 +222,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             max_file_bytes: c.max_file_bytes,
             max_files: c.max_files,
         }),
+        outputs,
     })
 }
 

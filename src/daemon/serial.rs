@@ -20,6 +20,7 @@ use super::stats::Stats;
 use super::Line;
 use crate::config::Config;
 use crate::statefile::Saver;
+use headingd_core::calib::MagStatus;
 use headingd_core::nmea::Encoder;
 use headingd_core::pipeline::Pipeline;
 use headingd_core::report::Record;
@@ -92,6 +93,7 @@ pub fn run(
         backoff: Backoff::default(),
         complaints: Complaints::default(),
         batch: Batch::new(),
+        cal_log: Default::default(),
     };
     r.announce();
     loop {
@@ -160,6 +162,8 @@ struct Reader<'a> {
     complaints: Complaints,
     /// Lines encoded and not yet sent to clients.
     batch: Batch,
+    /// Logs each change of the calibration's state.
+    cal_log: super::calib_log::CalLog,
 }
 
 impl Reader<'_> {
@@ -178,6 +182,7 @@ impl Reader<'_> {
         );
         s.error = self.status_error.clone();
         s.opens = self.opens;
+        s.heading_note = self.cfg.core.heading_note();
         let mut buf = Vec::with_capacity(160);
         s.write_json(&mut buf);
         self.out.hub.send_status(&buf);
@@ -306,6 +311,7 @@ impl Reader<'_> {
     /// Encodes records into the batch (and NMEA bursts to their server).
     fn encode(&mut self, records: &mut Vec<Record>) {
         for r in records.drain(..) {
+            self.cal_log.observe(&r);
             r.write_json(self.batch.buf());
             self.batch.end_line();
             Stats::add(&self.out.stats.records, 1);
@@ -343,9 +349,13 @@ impl Reader<'_> {
         loop {
             if let Some(s) = self.saver.as_mut() {
                 let p = &self.pipeline;
-                s.maybe_save(Instant::now(), p.calibrator().counters().learned, || {
-                    p.calibration_state()
-                });
+                let trusted = p.calibrator().status() == MagStatus::Normal;
+                s.maybe_save(
+                    Instant::now(),
+                    p.calibrator().counters().learned,
+                    trusted,
+                    || p.calibration_state(),
+                );
             }
             match control.try_recv() {
                 Ok(c) => {

@@ -27,6 +27,7 @@ mod fanout;
 mod faults;
 mod golden;
 mod gpsd;
+mod gpsd_json;
 mod layout;
 mod mounting;
 mod nmea;
