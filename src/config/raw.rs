@@ -174,8 +174,10 @@ pub struct RawMagnetometer {
     pub estimator: EstimatorKind,
     /// Magnetometer noise σ per axis, counts; absent = estimated online.
     pub noise_counts: Option<f64>,
-    /// als: largest predicted heading error (95 %) for "N", degrees.
-    pub max_heading_unc_deg: f64,
+    /// als: "N" when the predicted heading error, as a 95 % bound (2σ), is
+    /// under this, degrees (`max_heading_unc_deg` is its older name).
+    #[serde(alias = "max_heading_unc_deg")]
+    pub n_bound_deg: f64,
     /// als: once calibrated, samples whose field is off by more than this
     /// are not learned from, % of the field.
     pub gate_pct: f64,
@@ -190,6 +192,20 @@ pub struct RawMagnetometer {
     pub rls: RawRls,
     pub als: RawAls,
     pub disturbance: RawDisturbance,
+    /// A calibration from elsewhere: what `estimator = "fixed"` serves, and
+    /// the prior of `als`.
+    pub fixed: Option<RawFixed>,
+}
+
+/// `H_body = M (H_raw - H0)`: M maps counts to the unit of
+/// `field_strength` (rows), H0 is in counts.
+#[derive(Clone, Debug, PartialEq, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawFixed {
+    #[serde(rename = "M")]
+    pub m: [[f64; 3]; 3],
+    #[serde(rename = "H0")]
+    pub h0: [f64; 3],
 }
 
 impl Default for RawMagnetometer {
@@ -200,7 +216,8 @@ impl Default for RawMagnetometer {
             scale_counts: None,
             estimator: c.estimator,
             noise_counts: None,
-            max_heading_unc_deg: c.max_heading_unc_deg,
+            n_bound_deg: c.n_bound_deg,
+            fixed: None,
             gate_pct: c.gate_pct,
             min_coverage: c.min_coverage,
             max_residual_pct: c.max_residual_pct,

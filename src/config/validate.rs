@@ -8,7 +8,7 @@ use headingd_core::attitude::AttitudeConfig;
 use headingd_core::calib::als::AlsSettings;
 use headingd_core::calib::disturbance::DisturbanceConfig;
 use headingd_core::calib::rls::RlsSettings;
-use headingd_core::calib::CalibratorConfig;
+use headingd_core::calib::{Calibration, CalibratorConfig, EstimatorKind};
 use headingd_core::pipeline::CoreConfig;
 use headingd_core::protocol::witmotion::Scales;
 use headingd_core::protocol::{Protocol, ProtocolSetting};
@@ -223,6 +223,28 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         m.min_coverage,
     );
     p.positive("magnetometer.max_residual_pct", m.max_residual_pct);
+    p.positive("magnetometer.n_bound_deg", m.n_bound_deg);
+    if let Some(f) = &m.fixed {
+        let mm = nalgebra::Matrix3::from_fn(|r, c| f.m[r][c]);
+        p.check(
+            mm.iter().all(|v| v.is_finite()) && mm.determinant().abs() > 0.0,
+            "magnetometer.fixed.M",
+            "a finite, invertible 3x3 matrix (rows)",
+            format!("{:?}", f.m),
+        );
+        p.check(
+            f.h0.iter().all(|v| v.is_finite()),
+            "magnetometer.fixed.H0",
+            "three finite numbers (counts)",
+            format!("{:?}", f.h0),
+        );
+    }
+    p.check(
+        m.estimator != EstimatorKind::Fixed || m.fixed.is_some(),
+        "magnetometer.estimator",
+        "\"fixed\" together with a [magnetometer.fixed] table (M, H0)",
+        "\"fixed\"",
+    );
     p.positive("magnetometer.max_change_deg", m.max_change_deg);
     p.positive("magnetometer.stability_window_s", m.stability_window_s);
     p.positive(
@@ -268,7 +290,11 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
                     ..AlsSettings::default()
                 },
                 noise_counts: m.noise_counts,
-                max_heading_unc_deg: m.max_heading_unc_deg,
+                n_bound_deg: m.n_bound_deg,
+                prior: m.fixed.as_ref().map(|f| Calibration {
+                    m: nalgebra::Matrix3::from_fn(|r, c| f.m[r][c]),
+                    h0: nalgebra::Vector3::from(f.h0),
+                }),
                 gate_pct: m.gate_pct,
                 disturbance: DisturbanceConfig {
                     magnitude_pct: m.disturbance.magnitude_pct,

@@ -178,6 +178,14 @@ impl Pipeline {
                 .mheading_deg
                 .and_then(|h| declination.map(|d| (h + d).rem_euclid(360.0)));
             att.set_angles(true_h, a.mheading_deg, a.pitch_deg, a.roll_deg, a.dip_deg);
+            if a.mheading_deg.is_some() && self.calibrator.determined() {
+                att.heading_unc_deg = self
+                    .calibrator
+                    .quality()
+                    .heading_sigma_deg
+                    .filter(|s| s.is_finite())
+                    .map(|s| crate::report::round(2.0 * s, 2));
+            }
             att.rot = t
                 .rot_dpm
                 .filter(|r| r.is_finite())

@@ -46,6 +46,9 @@ pub enum EstimatorKind {
     Rls,
     /// Staged adjusted least squares (the default).
     Als,
+    /// A calibration from elsewhere (the factory, MotionCal, Magneto), used
+    /// as it is: nothing is learned.
+    Fixed,
 }
 
 impl EstimatorKind {
@@ -53,6 +56,7 @@ impl EstimatorKind {
         match self {
             EstimatorKind::Rls => "rls",
             EstimatorKind::Als => "als",
+            EstimatorKind::Fixed => "fixed",
         }
     }
 }
@@ -72,8 +76,13 @@ pub struct CalibratorConfig {
     pub als: AlsSettings,
     /// Magnetometer noise σ per axis, counts; `None` = estimated online.
     pub noise_counts: Option<f64>,
-    /// `als`: largest predicted heading error (95 %) for "N", degrees.
-    pub max_heading_unc_deg: f64,
+    /// `als`: "N" when the predicted heading error, as a 95 % bound (2σ), is
+    /// under this, degrees.
+    pub n_bound_deg: f64,
+    /// A calibration given by the user (counts in, output units out): what
+    /// `fixed` serves, and the prior `als` serves until the data determine
+    /// a fit of their own.
+    pub prior: Option<Calibration>,
     /// `als`: once calibrated, samples whose field is off by more than this
     /// (% of the field) are not learned from.
     pub gate_pct: f64,
@@ -98,7 +107,8 @@ impl Default for CalibratorConfig {
             rls: RlsSettings::default(),
             als: AlsSettings::default(),
             noise_counts: None,
-            max_heading_unc_deg: 1.0,
+            n_bound_deg: 1.0,
+            prior: None,
             gate_pct: 15.0,
             disturbance: DisturbanceConfig::default(),
             min_coverage: 0.5,
@@ -159,6 +169,8 @@ pub struct Quality {
     pub stage: Option<Stage>,
     /// Predicted heading error from the calibration, 1σ, degrees.
     pub heading_sigma_deg: Option<f64>,
+    /// RMS relative misfit of the learned samples to the fitted model.
+    pub model_misfit: Option<f64>,
     /// Noise σ per axis in use, counts.
     pub noise_counts: Option<[f64; 3]>,
     pub disturbance: Disturbance,
@@ -170,6 +182,7 @@ pub struct Quality {
 enum Engine {
     Rls(PaperRls),
     Als(StagedAls),
+    Fixed,
 }
 
 #[derive(Clone, Debug)]
@@ -192,6 +205,14 @@ pub struct Calibrator {
     learned_at_tick: u64,
     stage: Option<Stage>,
     sigma_deg: Option<f64>,
+    /// Misfit of the fit in use (relative, RMS).
+    misfit: Option<f64>,
+    /// The calibration served is one the data determined (or one given or
+    /// restored), not the uncorrected stand-in.
+    determined: bool,
+    /// A calibration was given (configured or restored): the field it
+    /// learned is known from the start, and the disturbance test runs.
+    given: bool,
     noise: NoiseEstimator,
     detector: Detector,
     /// The calibration met its rule at the last tick.
@@ -219,7 +240,9 @@ impl Calibrator {
         let engine = match cfg.estimator {
             EstimatorKind::Rls => Engine::Rls(PaperRls::new(cfg.rls)),
             EstimatorKind::Als => Engine::Als(StagedAls::new(cfg.als)),
+            EstimatorKind::Fixed => Engine::Fixed,
         };
+        let determined = cfg.prior.is_some();
         Calibrator {
             scale: cfg.scale_counts,
             engine,
@@ -236,6 +259,9 @@ impl Calibrator {
             learned_at_tick: 0,
             stage: None,
             sigma_deg: None,
+            misfit: None,
+            determined,
+            given: determined,
             noise: NoiseEstimator::default(),
             detector: Detector::expecting(expected_dip),
             trusted: false,
@@ -271,6 +297,9 @@ impl Calibrator {
                 .filter(|v| v.iter().all(|x| x.is_finite()));
         }
         let scale = *self.scale.get_or_insert(raw.norm());
+        if self.current.is_none() && !matches!(self.engine, Engine::Rls(_)) {
+            self.current = Some(self.prior_or_uncorrected(scale));
+        }
         let h = raw / scale;
         self.noise.update(raw, SLOW_FRACTION * scale);
         if let Some(a) = accel_g.filter(|a| a.iter().all(|v| v.is_finite()) && a.norm() > 0.1) {
@@ -284,9 +313,15 @@ impl Calibrator {
                 .and_then(|a| crate::geometry::heading_deg(a, &b))
                 .map(|x| x.1)
         });
-        let dist = self
-            .detector
-            .update(&self.cfg.disturbance, self.trusted, ratio, dip);
+        let armed = match self.engine {
+            Engine::Rls(_) => self.trusted,
+            // with a calibration given or restored the field is known from
+            // the start; a fit of its own arms the test once it is trusted
+            Engine::Als(_) => self.trusted || self.given,
+            Engine::Fixed => true,
+        };
+        let margin = self.disturbance_margin();
+        let dist = self.detector.update(&margin, armed, ratio, dip);
         match &mut self.engine {
             Engine::Rls(r) => {
                 // the paper learns from every sample
@@ -306,7 +341,7 @@ impl Calibrator {
                 }
                 if dist != Disturbance::None {
                     self.counters.rejected_disturbance += 1;
-                } else if self.trusted && ((ratio - 1.0) * 100.0).abs() > self.cfg.gate_pct {
+                } else if armed && ((ratio - 1.0) * 100.0).abs() > self.cfg.gate_pct {
                     self.counters.rejected_magnitude += 1;
                 } else if self.coverage.count(&h) >= a.settings.duplicate_cap {
                     self.counters.rejected_duplicate += 1;
@@ -316,6 +351,7 @@ impl Calibrator {
                     self.counters.learned += 1;
                 }
             }
+            Engine::Fixed => {}
         }
         self.tick(time, raw);
         let body = self.current.map(|c| c.apply(raw));
@@ -366,12 +402,27 @@ impl Calibrator {
                 self.learned_at_tick = self.counters.learned;
                 let prior = StagedAls::prior_of(self.current.as_ref(), scale, field);
                 match a.solve(&var, scale, field, &prior, &self.up, raw) {
-                    Some(s) => {
+                    Some(s)
+                        if determined_fit(&s, field, self.cfg.n_bound_deg)
+                            && (offset_within_field(&s.calibration, field)
+                                || self
+                                    .coverage
+                                    .fraction(|h| s.calibration.apply(&(h * scale)))
+                                    >= WIDE_COVERAGE) =>
+                    {
                         self.current = Some(s.calibration);
                         self.stage = Some(s.stage);
                         self.sigma_deg = Some(s.sigma_deg);
+                        self.misfit = Some(s.misfit);
+                        if !self.determined {
+                            // the misfit so far measured the stand-in
+                            self.misfit_sq = None;
+                        }
+                        self.determined = true;
                     }
-                    None => self.counters.unusable_fits += 1,
+                    // what the data do not determine is not served: the
+                    // prior (or the last good fit) stays
+                    _ => self.counters.unusable_fits += 1,
                 }
             }
         }
@@ -402,14 +453,50 @@ impl Calibrator {
         }
         self.trusted = match self.engine {
             Engine::Rls(_) => judge_rls(&self.cfg, &self.quality()),
-            Engine::Als(_) => self
-                .sigma_deg
-                .is_some_and(|s| 2.0 * s <= self.cfg.max_heading_unc_deg),
+            Engine::Als(_) => {
+                self.determined
+                    && self
+                        .sigma_deg
+                        .is_some_and(|s| 2.0 * s <= self.cfg.n_bound_deg)
+            }
+            // the user vouches for a calibration given as it is
+            Engine::Fixed => true,
         };
     }
 
     pub fn current(&self) -> Option<&Calibration> {
         self.current.as_ref()
+    }
+
+    /// Whether the calibration served is one the data determined, or one
+    /// given or restored (not the uncorrected stand-in).
+    pub fn determined(&self) -> bool {
+        self.determined
+    }
+
+    /// The bound "N" promises, 95 %, degrees.
+    pub fn n_bound_deg(&self) -> f64 {
+        self.cfg.n_bound_deg
+    }
+
+    /// The configured calibration, else counts passed through at the scale
+    /// of the field ("no correction").
+    fn prior_or_uncorrected(&self, scale: f64) -> Calibration {
+        self.cfg.prior.unwrap_or(Calibration {
+            m: nalgebra::Matrix3::identity() * (self.cfg.field_strength / scale),
+            h0: Vector3::zeros(),
+        })
+    }
+
+    /// The disturbance margins in use: the configured ones, widened to what
+    /// the fit in use shows undisturbed samples do (a real sensor in a real
+    /// room is no perfect ellipsoid).
+    fn disturbance_margin(&self) -> DisturbanceConfig {
+        let mut d = self.cfg.disturbance;
+        if let Some(m) = self.misfit {
+            d.magnitude_pct = d.magnitude_pct.max(MISFIT_MARGIN * 100.0 * m);
+        }
+        d
     }
 
     pub fn status(&self) -> MagStatus {
@@ -435,6 +522,7 @@ impl Calibrator {
             change_deg: self.change_deg,
             stage: self.stage,
             heading_sigma_deg: self.sigma_deg,
+            model_misfit: self.misfit,
             noise_counts: self.noise_var().map(|v| v.map(f64::sqrt)),
             disturbance: self.detector.state(),
         }
@@ -453,10 +541,12 @@ impl Calibrator {
             calibration: self.current.as_ref().map(state::SavedCalibration::of),
             stage: self.stage,
             sigma_deg: self.sigma_deg.filter(|s| s.is_finite()),
+            misfit: self.misfit.filter(|m| m.is_finite()),
             trusted: self.trusted,
             engine: match &self.engine {
                 Engine::Rls(r) => state::EngineState::of_rls(r),
                 Engine::Als(a) => state::EngineState::Als(a.clone()),
+                Engine::Fixed => state::EngineState::Fixed,
             },
             cells: self.coverage.to_rows(),
             noise: self.noise.clone(),
@@ -499,6 +589,7 @@ impl Calibrator {
             ),
             state::EngineState::Als(a) if a.moments.is_finite() => Engine::Als(a.clone()),
             state::EngineState::Als(_) => return Err("moments not finite".into()),
+            state::EngineState::Fixed => Engine::Fixed,
         };
         // M carries the output unit: rescale if the field strength changed
         let unit = self.cfg.field_strength / st.field_strength;
@@ -517,6 +608,9 @@ impl Calibrator {
         self.learned_at_tick = st.counters.learned;
         self.stage = st.stage;
         self.sigma_deg = st.sigma_deg;
+        self.misfit = st.misfit;
+        self.determined = current.is_some();
+        self.given = current.is_some();
         self.trusted = st.trusted;
         self.coverage = Coverage::from_rows(&st.cells);
         self.noise = st.noise.clone();
@@ -530,9 +624,50 @@ impl Calibrator {
     pub fn rls(&self) -> Option<&PaperRls> {
         match &self.engine {
             Engine::Rls(r) => Some(r),
-            Engine::Als(_) => None,
+            Engine::Als(_) | Engine::Fixed => None,
         }
     }
+}
+
+/// Largest hard-iron offset a fit may have, in units of the field: beyond
+/// it the offset is the data's lack of coverage, not a magnet.
+pub const MAX_OFFSET_FIELDS: f64 = 1.0;
+/// Largest ratio of the soft-iron matrix's largest to smallest axis.
+pub const MAX_AXIS_RATIO: f64 = 2.0;
+/// A fit is served once its predicted heading error (95 %) is under this,
+/// degrees (and the "N" bound): before that the prior is the better guess.
+pub const ADOPT_BOUND_DEG: f64 = 30.0;
+/// Disturbance margin per unit of relative misfit of the fit in use.
+const MISFIT_MARGIN: f64 = 6.5;
+
+/// Share of the direction bins the samples must reach, with the fit, for
+/// an offset beyond the field to be believed (a vehicle's hard iron can be
+/// that large; a fit to a small cap of directions often is).
+pub const WIDE_COVERAGE: f64 = 0.75;
+
+/// Whether the data determine the solution `s` well enough to serve it:
+/// a bounded heading error and a soft iron of plausible shape (the offset
+/// is judged with the coverage, [`offset_within_field`]).
+pub fn determined_fit(s: &als::Solution, field: f64, n_bound_deg: f64) -> bool {
+    let adopt = ADOPT_BOUND_DEG.max(n_bound_deg);
+    s.sigma_deg.is_finite() && 2.0 * s.sigma_deg <= adopt && plausible_shape(&s.calibration)
+}
+
+/// The hard-iron offset is smaller than the field.
+pub fn offset_within_field(c: &Calibration, field: f64) -> bool {
+    (c.m * c.h0).norm() <= MAX_OFFSET_FIELDS * field
+}
+
+/// A finite soft iron whose axes differ by at most [`MAX_AXIS_RATIO`].
+pub fn plausible_shape(c: &Calibration) -> bool {
+    let sv = c.m.singular_values();
+    let (lo, hi) = (sv.min(), sv.max());
+    c.is_finite() && lo > 0.0 && hi <= MAX_AXIS_RATIO * lo
+}
+
+/// An offset within the field and a plausible shape.
+pub fn plausible(c: &Calibration, field: f64) -> bool {
+    offset_within_field(c, field) && plausible_shape(c)
 }
 
 /// The `rls` rule for "N": a valid calibration, enough of the sphere seen,

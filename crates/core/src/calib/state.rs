@@ -30,6 +30,9 @@ pub struct CalState {
     pub calibration: Option<SavedCalibration>,
     pub stage: Option<Stage>,
     pub sigma_deg: Option<f64>,
+    /// RMS relative misfit of the fit in use (absent in older files).
+    #[serde(default)]
+    pub misfit: Option<f64>,
     pub trusted: bool,
     pub engine: EngineState,
     /// Remembered raw points `[x, y, z, count]`, normalised.
@@ -83,6 +86,8 @@ pub enum EngineState {
         samples: u64,
     },
     Als(StagedAls),
+    /// `fixed`: nothing learned.
+    Fixed,
 }
 
 impl EngineState {

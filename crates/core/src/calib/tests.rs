@@ -171,3 +171,87 @@ fn a_snapshot_of_another_estimator_or_format_is_refused() {
     assert!(c.restore(&st).unwrap_err().contains("99"));
     assert!(c.current().is_none());
 }
+
+/// Samples within a small cap of directions (the module hardly turning),
+/// one per second of sample time, with a little deterministic noise.
+fn feed_cap(c: &mut Calibrator, h0: &Vector3<f64>, field: f64, seconds: usize) {
+    let mut t = Timestamp::from_secs_f64(1000.0);
+    for i in 0..seconds * 10 {
+        let a = (i as f64 * 0.05).sin() * 0.15;
+        let b = (i as f64 * 0.031).cos() * 0.15;
+        let u = Vector3::new(a, b, 1.0).normalize();
+        let n = Vector3::new((i as f64 * 1.7).sin(), (i as f64 * 2.3).cos(), 0.0) * 0.002;
+        c.update(&((u + n) * field + h0), Some(&Vector3::z()), t);
+        t = t.add_secs(0.1);
+    }
+}
+
+#[test]
+fn a_small_cap_of_directions_leaves_the_prior_in_use() {
+    // already calibrated counts seen from a small cap: no correction stays
+    let mut c = Calibrator::new(cfg(EstimatorKind::Als, 1.0));
+    feed_cap(&mut c, &Vector3::zeros(), 4400.0, 120);
+    let cur = c.current().expect("the uncorrected stand-in is served");
+    assert!(cur.h0.norm() < 1e-9, "offset served: {}", cur.h0);
+    assert!(!c.determined());
+    assert_eq!(c.status(), MagStatus::Calibrating);
+    assert!(c.quality().stage.is_none());
+    // and a configured prior is what is served instead
+    let prior = Calibration {
+        m: Matrix3::identity() * (1.0 / 4400.0),
+        h0: Vector3::new(30.0, -20.0, 10.0),
+    };
+    let mut c = Calibrator::new(CalibratorConfig {
+        prior: Some(prior),
+        ..cfg(EstimatorKind::Als, 1.0)
+    });
+    feed_cap(&mut c, &prior.h0, 4400.0, 120);
+    let cur = c.current().unwrap();
+    assert!((cur.h0 - prior.h0).norm() < 1e-9, "{}", cur.h0);
+}
+
+#[test]
+fn implausible_offsets_and_shapes_are_no_calibration() {
+    let field = 1.0;
+    let good = Calibration {
+        m: Matrix3::identity() * 0.01,
+        h0: Vector3::new(50.0, 0.0, 0.0),
+    };
+    assert!(plausible(&good, field));
+    // an offset of twice the field
+    let far = Calibration {
+        h0: Vector3::new(200.0, 0.0, 0.0),
+        ..good
+    };
+    assert!(!plausible(&far, field));
+    // one axis four times another
+    let flat = Calibration {
+        m: Matrix3::from_diagonal(&Vector3::new(0.01, 0.01, 0.0025)),
+        ..good
+    };
+    assert!(!plausible(&flat, field));
+}
+
+#[test]
+fn fixed_serves_the_given_calibration_and_watches_the_field_from_the_start() {
+    let given = Calibration {
+        m: Matrix3::identity() * (1.0 / 500.0),
+        h0: Vector3::new(100.0, -50.0, 20.0),
+    };
+    let mut c = Calibrator::new(CalibratorConfig {
+        prior: Some(given),
+        ..cfg(EstimatorKind::Fixed, 1.0)
+    });
+    let mut t = Timestamp::from_secs_f64(1000.0);
+    for u in spiral(50) {
+        let body = c.update(&(u * 500.0 + given.h0), None, t).unwrap();
+        assert!((body - u).norm() < 1e-9);
+        t = t.add_secs(1.0);
+    }
+    assert_eq!(c.status(), MagStatus::Normal);
+    assert_eq!(c.counters().learned, 0);
+    assert_eq!(c.current(), Some(&given));
+    // a field 40 % stronger is a disturbance at once
+    c.update(&(Vector3::z() * 700.0 + given.h0), None, t);
+    assert_eq!(c.status(), MagStatus::High);
+}

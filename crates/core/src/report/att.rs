@@ -22,6 +22,10 @@ pub struct Att {
     /// Magnetic heading, degrees [0, 360).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mheading: Option<f64>,
+    /// The heading's error from the calibration, 95 % bound (2σ), degrees;
+    /// absent while it is not known (no calibration the data determine).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub heading_unc_deg: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pitch: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -75,6 +79,7 @@ impl Att {
             heading: None,
             mag_st,
             mheading: None,
+            heading_unc_deg: None,
             pitch: None,
             roll: None,
             rot: None,

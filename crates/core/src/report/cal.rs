@@ -46,6 +46,16 @@ pub struct Cal {
     /// Predicted heading error from the calibration, 1σ, degrees.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub heading_sigma_deg: Option<f64>,
+    /// The "N" bound: `mag_st` "N" promises the heading within this, 95 %
+    /// (2σ), degrees.
+    pub n_bound_deg: f64,
+    /// RMS misfit of the learned samples to the fit in use, % of the field
+    /// (what the sensor shows beyond white noise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model_misfit_pct: Option<f64>,
+    /// The calibration served is determined by the data (or was given or
+    /// restored); false while the uncorrected stand-in is served.
+    pub determined: bool,
     /// Magnetometer noise in use, σ per axis, counts.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub noise_counts: Option<[f64; 3]>,
@@ -97,6 +107,12 @@ impl Cal {
                 .heading_sigma_deg
                 .filter(|s| s.is_finite())
                 .map(|s| sig(s, 3)),
+            n_bound_deg: c.n_bound_deg(),
+            model_misfit_pct: q
+                .model_misfit
+                .filter(|m| m.is_finite())
+                .map(|m| sig(100.0 * m, 3)),
+            determined: c.determined(),
             noise_counts: q.noise_counts.map(|n| n.map(|v| round(v, 2))),
             change_deg: round_opt(q.change_deg, 4),
             disturbance: q.disturbance,

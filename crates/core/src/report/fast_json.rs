@@ -149,6 +149,7 @@ pub fn write_att(a: &Att, out: &mut Vec<u8>) {
         heading,
         mag_st,
         mheading,
+        heading_unc_deg,
         pitch,
         roll,
         rot,
@@ -177,6 +178,7 @@ pub fn write_att(a: &Att, out: &mut Vec<u8>) {
     out.extend_from_slice(b",\"mag_st\":");
     write_str(out, mag_st);
     field(out, b",\"mheading\":", *mheading);
+    field(out, b",\"heading_unc_deg\":", *heading_unc_deg);
     field(out, b",\"pitch\":", *pitch);
     field(out, b",\"roll\":", *roll);
     field(out, b",\"rot\":", *rot);
@@ -254,6 +256,7 @@ mod tests {
         };
         a.heading = f(3);
         a.mheading = f(3);
+        a.heading_unc_deg = f(2);
         a.pitch = f(3);
         a.roll = f(3);
         a.rot = f(1);

@@ -51,6 +51,8 @@ pub struct Solution {
     /// Predicted heading error from the calibration alone, degrees (1σ):
     /// the posterior's spread and the stage's misfit combined.
     pub sigma_deg: f64,
+    /// RMS relative misfit of the learned samples to the stage's fit.
+    pub misfit: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -146,6 +148,7 @@ impl StagedAls {
             stage,
             calibration,
             sigma_deg: sigma_cov_deg.hypot(sigma_model_deg),
+            misfit: f.model_misfit,
         })
     }
 
