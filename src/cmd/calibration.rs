@@ -26,11 +26,80 @@ pub enum What {
     /// Delete the saved calibration (stop the daemon first: it saves its own
     /// calibration again when it stops).
     Reset,
+    /// Print the saved calibration as a [magnetometer.fixed] table (TOML):
+    /// M and H0, for another machine's configuration or another tool.
+    Export,
+    /// Save the calibration in FILE (TOML: a [magnetometer.fixed] table or
+    /// top-level M and H0, e.g. from MotionCal or Magneto) as the state the
+    /// daemon starts from (stop the daemon first).
+    Import {
+        /// The TOML file with M (rows, output units per count) and H0 (counts).
+        file: PathBuf,
+    },
     /// Save two different valid states in turn, as fast as it can, until
     /// killed (for the crash test: a SIGKILL at any moment must leave one of
     /// them, never a mix).
     #[command(hide = true)]
     SaveLoop,
+}
+
+/// `H_body = M (H_raw - H0)` as the configuration writes it.
+#[derive(serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+struct Fixed {
+    #[serde(rename = "M")]
+    m: [[f64; 3]; 3],
+    #[serde(rename = "H0")]
+    h0: [f64; 3],
+}
+
+#[derive(serde::Deserialize)]
+struct FixedMagnetometer {
+    fixed: Fixed,
+}
+
+#[derive(serde::Deserialize)]
+struct FixedFile {
+    magnetometer: FixedMagnetometer,
+}
+
+/// M and H0 from a TOML text: a [magnetometer.fixed] table or top-level keys.
+fn parse_fixed(text: &str) -> Result<Fixed, String> {
+    let f = match toml::from_str::<FixedFile>(text) {
+        Ok(f) => f.magnetometer.fixed,
+        Err(e1) => toml::from_str::<Fixed>(text).map_err(|e2| {
+            format!("neither a [magnetometer.fixed] table ({e1}) nor top-level M and H0 ({e2})")
+        })?,
+    };
+    let m = nalgebra::Matrix3::from_fn(|r, c| f.m[r][c]);
+    if !m.iter().chain(f.h0.iter()).all(|v| v.is_finite()) || m.determinant() == 0.0 {
+        return Err("M must be a finite invertible 3x3 matrix and H0 three finite numbers".into());
+    }
+    Ok(f)
+}
+
+fn export_text(
+    p: &std::path::Path,
+    st: &headingd_core::calib::state::CalState,
+) -> Result<String, String> {
+    let cal = st
+        .calibration
+        .as_ref()
+        .ok_or_else(|| format!("{}: no calibration yet", p.display()))?;
+    let body = toml::to_string(&Fixed {
+        m: cal.m,
+        h0: cal.h0,
+    })
+    .map_err(|e| e.to_string())?;
+    Ok(format!(
+        "# headingd calibration from {} (device {}, saved {}), field_strength {}\n\
+         # H_body = M (H_raw - H0): M in units of field_strength per count (rows), H0 in counts\n\
+         [magnetometer.fixed]\n{body}",
+        p.display(),
+        st.device,
+        st.saved,
+        st.field_strength
+    ))
 }
 
 fn path(a: &Args) -> Result<PathBuf, String> {
@@ -55,6 +124,41 @@ pub fn run(a: Args) -> Result<(), String> {
             Ok(())
         }
         What::SaveLoop => save_loop(&p),
+        What::Export => {
+            let st = statefile::peek(&p)
+                .map_err(|e| format!("{}: {e}", p.display()))?
+                .ok_or_else(|| format!("{}: no saved calibration", p.display()))?;
+            print!("{}", export_text(&p, &st)?);
+            Ok(())
+        }
+        What::Import { file } => {
+            let text =
+                std::fs::read_to_string(&file).map_err(|e| format!("{}: {e}", file.display()))?;
+            let f = parse_fixed(&text).map_err(|e| format!("{}: {e}", file.display()))?;
+            let cfg = config::load(a.config.config.as_deref(), &Overrides::default())
+                .map_err(|e| e.to_string())?;
+            let cal = headingd_core::calib::Calibration {
+                m: nalgebra::Matrix3::from_fn(|r, c| f.m[r][c]),
+                h0: nalgebra::Vector3::from(f.h0),
+            };
+            let core = &cfg.core;
+            let mut st = headingd_core::calib::Calibrator::given_state(
+                core.calibrator.clone(),
+                cal,
+                &core.device,
+                headingd::clock::now(),
+            )
+            .ok_or_else(|| format!("{}: not a usable calibration", file.display()))?;
+            let mm = core.mounting.matrix();
+            st.mounting = Some([0, 1, 2].map(|r| [0, 1, 2].map(|c| mm[(r, c)])));
+            statefile::save(&p, &st).map_err(|e| format!("{}: {e}", p.display()))?;
+            println!(
+                "{}: saved the calibration from {}; the next start uses it",
+                p.display(),
+                file.display()
+            );
+            Ok(())
+        }
         What::Reset => match std::fs::remove_file(&p) {
             Ok(()) => {
                 println!(

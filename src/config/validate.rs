@@ -388,6 +388,31 @@ mod tests {
     }
 
     #[test]
+    fn a_fixed_calibration_is_read_and_checked() {
+        let text = "[magnetometer]\nestimator = \"fixed\"\nn_bound_deg = 3.0\n[magnetometer.fixed]\nM = [[0.02, 0.0, 0.0], [0.0, 0.021, 0.0], [0.0, 0.0, 0.019]]\nH0 = [120.0, -40.0, 7.0]\n";
+        let c = validate(&parse(text, "t.toml").unwrap()).unwrap();
+        let cal = c.core.calibrator.prior.unwrap();
+        assert_eq!(cal.h0.x, 120.0);
+        assert_eq!(cal.m[(1, 1)], 0.021);
+        assert_eq!(c.core.calibrator.n_bound_deg, 3.0);
+        assert_eq!(c.core.calibrator.estimator, EstimatorKind::Fixed);
+        // "fixed" without the table, and a singular M, are refused by key
+        let e = validate(&parse("[magnetometer]\nestimator = \"fixed\"\n", "t.toml").unwrap())
+            .unwrap_err();
+        assert!(e.0.contains("magnetometer.estimator"), "{e}");
+        let bad = text.replace("0.021", "0.0").replace("0.02,", "0.0,");
+        let e = validate(&parse(&bad, "t.toml").unwrap()).unwrap_err();
+        assert!(e.0.contains("magnetometer.fixed.M"), "{e}");
+        let e = validate(&parse("[magnetometer]\nn_bound_deg = -1.0\n", "t.toml").unwrap())
+            .unwrap_err();
+        assert!(e.0.contains("magnetometer.n_bound_deg"), "{e}");
+        // the older name still reads
+        let c = validate(&parse("[magnetometer]\nmax_heading_unc_deg = 2.5\n", "t.toml").unwrap())
+            .unwrap();
+        assert_eq!(c.core.calibrator.n_bound_deg, 2.5);
+    }
+
+    #[test]
     fn defaults_are_valid() {
         let c = validate(&RawConfig::default()).unwrap();
         assert_eq!(c.baud, 9600);

@@ -227,3 +227,53 @@ fn sigkill_during_saves_never_leaves_a_broken_state_file() {
     // both versions were caught at some point (the kills did land mid-loop)
     assert_eq!(seen.len(), 2, "only saw {seen:?}");
 }
+
+#[test]
+fn a_calibration_from_another_tool_is_imported_and_exported_as_toml() {
+    let d = tmp("cli-import");
+    let file = d.0.join("motioncal.toml");
+    std::fs::write(
+        &file,
+        "M = [[0.02, 0.001, 0.0], [0.001, 0.021, 0.0], [0.0, 0.0, 0.019]]\nH0 = [120.5, -40.0, 7.25]\n",
+    )
+    .unwrap();
+    let state = d.0.join("state.json");
+    let out = headingd()
+        .args(["calibration", "import"])
+        .arg(&file)
+        .arg("--state-file")
+        .arg(&state)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = headingd()
+        .args(["calibration", "export", "--state-file"])
+        .arg(&state)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(out.status.success(), "{text}");
+    // what is exported reads back as the same table
+    let v: toml::Value = toml::from_str(&text).unwrap();
+    let fixed = &v["magnetometer"]["fixed"];
+    assert_eq!(fixed["H0"][0].as_float(), Some(120.5), "{text}");
+    assert_eq!(fixed["M"][1][1].as_float(), Some(0.021), "{text}");
+    // a matrix that is not invertible is refused
+    std::fs::write(
+        &file,
+        "M = [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]\nH0 = [0.0, 0.0, 0.0]\n",
+    )
+    .unwrap();
+    let out = headingd()
+        .args(["calibration", "import"])
+        .arg(&file)
+        .arg("--state-file")
+        .arg(&state)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+}

@@ -224,7 +224,8 @@ pub struct Calibrator {
 
 /// No calibration is published before the samples have reached this many
 /// distinct cells of raw space: nine unknowns need nine different points.
-/// Until then the estimate is the prior, and no heading is sent.
+/// Until then no heading is sent (unless a calibration was given); then
+/// the prior is served until a fit is determined.
 pub const MIN_POINTS: usize = 9;
 
 /// Weight of the newest sample in the misfit average (about 100 samples).
@@ -297,8 +298,8 @@ impl Calibrator {
                 .filter(|v| v.iter().all(|x| x.is_finite()));
         }
         let scale = *self.scale.get_or_insert(raw.norm());
-        if self.current.is_none() && !matches!(self.engine, Engine::Rls(_)) {
-            self.current = Some(self.prior_or_uncorrected(scale));
+        if self.current.is_none() && self.cfg.prior.is_some() {
+            self.current = self.cfg.prior;
         }
         let h = raw / scale;
         self.noise.update(raw, SLOW_FRACTION * scale);
@@ -353,6 +354,14 @@ impl Calibrator {
             }
             Engine::Fixed => {}
         }
+        // until the data determine a fit, counts are passed through
+        // ("no correction"), once there are enough points to fit at all
+        if self.current.is_none()
+            && matches!(self.engine, Engine::Als(_))
+            && self.coverage.points() >= MIN_POINTS
+        {
+            self.current = Some(self.prior_or_uncorrected(scale));
+        }
         self.tick(time, raw);
         let body = self.current.map(|c| c.apply(raw));
         if let (Some(b), Disturbance::None) = (body, dist) {
@@ -403,7 +412,12 @@ impl Calibrator {
                 let prior = StagedAls::prior_of(self.current.as_ref(), scale, field);
                 match a.solve(&var, scale, field, &prior, &self.up, raw) {
                     Some(s)
-                        if determined_fit(&s, field, self.cfg.n_bound_deg)
+                        if determined_fit(&s, self.cfg.n_bound_deg)
+                            && (self.determined
+                                || predicts_better(
+                                    a.predictors.rms(s.stage),
+                                    self.misfit_sq.map(f64::sqrt),
+                                ))
                             && (offset_within_field(&s.calibration, field)
                                 || self
                                     .coverage
@@ -556,6 +570,30 @@ impl Calibrator {
         })
     }
 
+    /// The state of a calibrator given `cal` (counts in, output units out)
+    /// that has seen nothing yet: what `calibration import` saves, so the
+    /// daemon starts from it.
+    pub fn given_state(
+        cfg: CalibratorConfig,
+        cal: Calibration,
+        device: &str,
+        time: Timestamp,
+    ) -> Option<state::CalState> {
+        let sv = cal.m.singular_values().mean();
+        if !cal.is_finite() || !(sv > 0.0) {
+            return None;
+        }
+        let field = cfg.field_strength;
+        let mut c = Calibrator::new(CalibratorConfig {
+            prior: Some(cal),
+            ..cfg
+        });
+        // counts of the field's radius
+        c.scale = Some(field / sv);
+        c.current = Some(cal);
+        c.snapshot(device, time)
+    }
+
     /// Continues from a saved state. Refused (with the reason) if it was
     /// made by another estimator or format, or is not internally sound;
     /// the calibrator is then unchanged.
@@ -636,7 +674,7 @@ pub const MAX_OFFSET_FIELDS: f64 = 1.0;
 pub const MAX_AXIS_RATIO: f64 = 2.0;
 /// A fit is served once its predicted heading error (95 %) is under this,
 /// degrees (and the "N" bound): before that the prior is the better guess.
-pub const ADOPT_BOUND_DEG: f64 = 30.0;
+pub const ADOPT_BOUND_DEG: f64 = 60.0;
 /// Disturbance margin per unit of relative misfit of the fit in use.
 const MISFIT_MARGIN: f64 = 6.5;
 
@@ -648,9 +686,19 @@ pub const WIDE_COVERAGE: f64 = 0.75;
 /// Whether the data determine the solution `s` well enough to serve it:
 /// a bounded heading error and a soft iron of plausible shape (the offset
 /// is judged with the coverage, [`offset_within_field`]).
-pub fn determined_fit(s: &als::Solution, field: f64, n_bound_deg: f64) -> bool {
+pub fn determined_fit(s: &als::Solution, n_bound_deg: f64) -> bool {
     let adopt = ADOPT_BOUND_DEG.max(n_bound_deg);
     s.sigma_deg.is_finite() && 2.0 * s.sigma_deg <= adopt && plausible_shape(&s.calibration)
+}
+
+/// Whether a first fit predicts new samples (`fit_rms`, relative RMS of
+/// the field's magnitude, scored before they are learned) better than the
+/// uncorrected stand-in does (`stand_in_rms`): else the stand-in stays.
+pub fn predicts_better(fit_rms: Option<f64>, stand_in_rms: Option<f64>) -> bool {
+    match (fit_rms, stand_in_rms) {
+        (Some(f), Some(s)) => f < s,
+        _ => false,
+    }
 }
 
 /// The hard-iron offset is smaller than the field.

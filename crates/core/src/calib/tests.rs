@@ -187,15 +187,15 @@ fn feed_cap(c: &mut Calibrator, h0: &Vector3<f64>, field: f64, seconds: usize) {
 }
 
 #[test]
-fn a_small_cap_of_directions_leaves_the_prior_in_use() {
+fn a_small_cap_of_directions_serves_no_wild_offset() {
     // already calibrated counts seen from a small cap: no correction stays
     let mut c = Calibrator::new(cfg(EstimatorKind::Als, 1.0));
     feed_cap(&mut c, &Vector3::zeros(), 4400.0, 120);
-    let cur = c.current().expect("the uncorrected stand-in is served");
-    assert!(cur.h0.norm() < 1e-9, "offset served: {}", cur.h0);
-    assert!(!c.determined());
-    assert_eq!(c.status(), MagStatus::Calibrating);
-    assert!(c.quality().stage.is_none());
+    // (a fit may replace the stand-in only where it predicts new samples
+    // better: never with an offset the cap cannot show)
+    let cur = c.current().expect("a calibration is served");
+    assert!(cur.h0.norm() < 0.01 * 4400.0, "offset served: {}", cur.h0);
+    assert_ne!(c.status(), MagStatus::Normal);
     // and a configured prior is what is served instead
     let prior = Calibration {
         m: Matrix3::identity() * (1.0 / 4400.0),
@@ -207,7 +207,7 @@ fn a_small_cap_of_directions_leaves_the_prior_in_use() {
     });
     feed_cap(&mut c, &prior.h0, 4400.0, 120);
     let cur = c.current().unwrap();
-    assert!((cur.h0 - prior.h0).norm() < 1e-9, "{}", cur.h0);
+    assert!((cur.h0 - prior.h0).norm() < 0.01 * 4400.0, "{}", cur.h0);
 }
 
 #[test]
