@@ -35,6 +35,16 @@ pub enum What {
         #[arg(long, value_name = "FILE")]
         output: PathBuf,
     },
+    /// BROAD's real recordings through the pipeline: cold, warm and given
+    /// calibration, VQF beside them, BROAD's own metrics.
+    Broad {
+        /// The directory of BROAD trials (`*.csv.gz`).
+        #[arg(long, value_name = "DIR")]
+        data: PathBuf,
+        /// Write a bar chart of the per-trial errors here.
+        #[arg(long, value_name = "FILE")]
+        svg: Option<PathBuf>,
+    },
     /// Heading, pitch and roll of each attitude mode, driving and still.
     Attitude {
         /// Noise seeds per scenario.
@@ -48,6 +58,7 @@ pub enum What {
 
 pub fn run(a: Args) -> Result<(), String> {
     match a.what {
+        What::Broad { data, svg } => broad(&data, svg.as_deref()),
         What::FusionInput {
             scenario,
             seed,
@@ -167,4 +178,31 @@ pub fn run(a: Args) -> Result<(), String> {
             Ok(())
         }
     }
+}
+
+/// The daemon's default configuration (no file), on BROAD's trials.
+fn broad(dir: &std::path::Path, svg: Option<&std::path::Path>) -> Result<(), String> {
+    use headingd_lab::broad;
+    let started = std::time::Instant::now();
+    let trials = broad::load_dir(dir).map_err(|e| e.to_string())?;
+    if trials.is_empty() {
+        return Err(format!("{}: no *.csv.gz trials", dir.display()));
+    }
+    let cfg = headingd::config::parse("", "defaults")
+        .and_then(|raw| headingd::config::validate::validate(&raw))
+        .map_err(|e| e.to_string())?
+        .core;
+    let rows = broad::table::run_all(&trials, &cfg)?;
+    print!("{}", broad::table::markdown(&rows));
+    if let Some(path) = svg {
+        std::fs::write(path, broad::table::svg(&rows, 10.0))
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        eprintln!("wrote {}", path.display());
+    }
+    eprintln!(
+        "bench broad: {} trials in {:.1} s",
+        trials.len(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
 }

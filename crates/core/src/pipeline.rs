@@ -151,7 +151,8 @@ impl Pipeline {
         self.samples = samples;
     }
 
-    /// One assembled sample through calibration and heading.
+    /// One assembled sample through calibration and heading: what `push`
+    /// does with each decoded sample, callable with samples from elsewhere.
     pub fn process(&mut self, s: &Sample, out: &mut Vec<Record>) {
         self.n_samples += 1;
         // NaN, infinite and absurd values go before anything uses them
@@ -258,6 +259,11 @@ impl Pipeline {
             self.attitude.set_gyro_bias_dps(&nalgebra::Vector3::from(b));
         }
         Ok(())
+    }
+
+    /// Uses a calibration known from elsewhere instead of learning one.
+    pub fn fix_calibration(&mut self, cal: crate::calib::Calibration) {
+        self.calibrator.fix(cal);
     }
 
     pub fn calibrator(&self) -> &Calibrator {

@@ -9,5 +9,6 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod accuracy;
+pub mod broad;
 pub mod eval;
 pub mod sim;

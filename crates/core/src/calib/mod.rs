@@ -199,6 +199,8 @@ pub struct Calibrator {
     status: MagStatus,
     counters: CalCounters,
     up: Vector3<f64>,
+    /// A calibration given from outside: nothing is learned, it is trusted.
+    fixed: bool,
 }
 
 /// No calibration is published before the samples have reached this many
@@ -242,7 +244,17 @@ impl Calibrator {
             status: MagStatus::Calibrating,
             counters: CalCounters::default(),
             up: Vector3::z(),
+            fixed: false,
         }
+    }
+
+    /// Uses `cal` from now on as a known calibration: trusted ("N" unless
+    /// disturbed), never re-learned. For data calibrated elsewhere.
+    pub fn fix(&mut self, cal: Calibration) {
+        self.current = Some(cal);
+        self.trusted = true;
+        self.fixed = true;
+        self.status = MagStatus::Normal;
     }
 
     pub fn estimator(&self) -> EstimatorKind {
@@ -288,6 +300,7 @@ impl Calibrator {
             .detector
             .update(&self.cfg.disturbance, self.trusted, ratio, dip);
         match &mut self.engine {
+            _ if self.fixed => {}
             Engine::Rls(r) => {
                 // the paper learns from every sample
                 r.update(&h);
@@ -354,6 +367,9 @@ impl Calibrator {
             }
         }
         self.last_tick = Some(time);
+        if self.fixed {
+            return;
+        }
         let scale = self.scale.unwrap_or(1.0);
         let field = self.cfg.field_strength;
         let var = self

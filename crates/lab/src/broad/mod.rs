@@ -1,0 +1,13 @@
+//! BROAD (Laidig et al. 2021), real IMU recordings with optical ground
+//! truth: the trials ([`data`]), the dataset's own error metrics
+//! ([`metrics`]), headingd's pure pipeline and VQF over a trial ([`run`]),
+//! and the benchmark's table and chart ([`table`]).
+
+pub mod data;
+pub mod metrics;
+pub mod run;
+pub mod table;
+
+pub use data::{load_dir, load_trial, Trial};
+pub use metrics::{evaluate, TrialMetrics};
+pub use run::{run_headingd, run_vqf, Start};

@@ -1,0 +1,222 @@
+//! The BROAD benchmark: every trial from three starts and VQF beside them,
+//! as a Markdown table and an SVG bar chart.
+
+use super::data::Trial;
+use super::metrics::{evaluate, TrialMetrics};
+use super::run::{as_saved, rest_field_ut, run_headingd, run_vqf, Start};
+use headingd_core::pipeline::CoreConfig;
+use std::fmt::Write;
+
+/// The columns, in order.
+pub const COLUMNS: [&str; 4] = ["cold", "warm", "given", "VQF"];
+
+/// One trial's figures, one entry per column of [`COLUMNS`].
+#[derive(Clone, Debug)]
+pub struct Row {
+    pub trial: String,
+    pub metrics: [TrialMetrics; 4],
+}
+
+/// Runs every trial. The warm start is the state trial `trials[0]` left
+/// from a cold start; `given` scales the dataset's field by its magnitude
+/// at rest before the first trial's movement.
+pub fn run_all(trials: &[Trial], cfg: &CoreConfig) -> Result<Vec<Row>, String> {
+    let first = trials.first().ok_or("no trials")?;
+    let state = run_headingd(first, cfg, &Start::Cold)
+        .state
+        .and_then(|s| as_saved(&s))
+        .ok_or("the first trial left no calibration state")?;
+    let field_ut = rest_field_ut(first).ok_or("the first trial has no rest phase")?;
+    let starts = [
+        Start::Cold,
+        Start::Warm(Box::new(state)),
+        Start::Given { field_ut },
+    ];
+    Ok(trials
+        .iter()
+        .map(|t| {
+            let m = |q: &[Option<[f64; 4]>]| evaluate(q, &t.ref_q, &t.movement);
+            let [a, b, c] = starts.each_ref().map(|s| m(&run_headingd(t, cfg, s).quat));
+            Row {
+                trial: t.name.clone(),
+                metrics: [a, b, c, m(&run_vqf(t))],
+            }
+        })
+        .collect())
+}
+
+/// Mean (heading, inclination) RMSE of column `k`, degrees.
+pub fn means(rows: &[Row], k: usize) -> (f64, f64) {
+    let n = rows.len().max(1) as f64;
+    let h = rows
+        .iter()
+        .map(|r| r.metrics[k].heading_rmse_deg)
+        .sum::<f64>()
+        / n;
+    let i = rows
+        .iter()
+        .map(|r| r.metrics[k].inclination_rmse_deg)
+        .sum::<f64>()
+        / n;
+    (h, i)
+}
+
+/// Share of all movement samples (with a reference) without a heading, in
+/// column `k`.
+pub fn no_heading_share(rows: &[Row], k: usize) -> f64 {
+    let (missing, all) = rows.iter().fold((0, 0), |(m, a), r| {
+        let x = &r.metrics[k];
+        (m + x.n_movement_ref - x.n_evaluated, a + x.n_movement_ref)
+    });
+    if all == 0 {
+        0.0
+    } else {
+        missing as f64 / all as f64
+    }
+}
+
+/// Largest (heading, inclination) excess of column `k` over VQF's on any trial.
+pub fn worst_vs_vqf(rows: &[Row], k: usize) -> (f64, f64) {
+    rows.iter().fold((f64::MIN, f64::MIN), |(h, i), r| {
+        let (a, v) = (&r.metrics[k], &r.metrics[3]);
+        (
+            h.max(a.heading_rmse_deg - v.heading_rmse_deg),
+            i.max(a.inclination_rmse_deg - v.inclination_rmse_deg),
+        )
+    })
+}
+
+fn fmt(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.2}")
+    } else {
+        "—".into()
+    }
+}
+
+/// The table: heading / inclination RMSE (°) per trial and start, the share
+/// of movement samples without a heading, then the means.
+pub fn markdown(rows: &[Row]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| trial | cold head° | cold incl° | cold no hdg | warm head° | warm incl° | warm no hdg | given head° | given incl° | VQF head° | VQF incl° |"
+    );
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let pct = |x: f64| format!("{:.1} %", 100.0 * x);
+    for r in rows {
+        let [c, w, g, v] = &r.metrics;
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            r.trial,
+            fmt(c.heading_rmse_deg),
+            fmt(c.inclination_rmse_deg),
+            pct(c.missing_share()),
+            fmt(w.heading_rmse_deg),
+            fmt(w.inclination_rmse_deg),
+            pct(w.missing_share()),
+            fmt(g.heading_rmse_deg),
+            fmt(g.inclination_rmse_deg),
+            fmt(v.heading_rmse_deg),
+            fmt(v.inclination_rmse_deg),
+        );
+    }
+    let m: Vec<(f64, f64)> = (0..4).map(|k| means(rows, k)).collect();
+    let _ = writeln!(
+        s,
+        "| **mean** | **{}** | **{}** | {} | **{}** | **{}** | {} | **{}** | **{}** | **{}** | **{}** |",
+        fmt(m[0].0),
+        fmt(m[0].1),
+        pct(no_heading_share(rows, 0)),
+        fmt(m[1].0),
+        fmt(m[1].1),
+        pct(no_heading_share(rows, 1)),
+        fmt(m[2].0),
+        fmt(m[2].1),
+        fmt(m[3].0),
+        fmt(m[3].1),
+    );
+    let (wh, wi) = worst_vs_vqf(rows, 1);
+    let _ = writeln!(
+        s,
+        "\nRMS over the movement phase (BROAD's metrics). Warm start: worst trial vs VQF {wh:+.2}° heading, {wi:+.2}° inclination.\n"
+    );
+    s
+}
+
+/// Grouped bars: heading RMSE per trial (top) and inclination RMSE
+/// (bottom), one bar per column, clipped at `clip` degrees.
+pub fn svg(rows: &[Row], clip: f64) -> String {
+    let colours = ["#d62728", "#1f77b4", "#2ca02c", "#7f7f7f"];
+    let (w, panel, left, top) = (960.0, 220.0, 50.0, 40.0);
+    let h = top + 2.0 * panel + 80.0;
+    let slot = (w - left - 20.0) / rows.len().max(1) as f64;
+    let bar = slot / 5.0;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="11">"#
+    );
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<text x="{left}" y="20" font-size="14">BROAD: RMSE per trial, heading (top) and inclination (bottom), clipped at {clip}°</text>"#
+    );
+    for (p, pick) in [0usize, 1].iter().enumerate() {
+        let y0 = top + p as f64 * (panel + 20.0);
+        let y = |e: f64| y0 + panel * (1.0 - e.min(clip) / clip);
+        for k in 0..=4 {
+            let e = clip * f64::from(k) / 4.0;
+            let _ = writeln!(
+                s,
+                r##"<line x1="{left}" x2="{}" y1="{:.1}" y2="{:.1}" stroke="#ddd"/><text x="{}" y="{:.1}" text-anchor="end">{e:.1}°</text>"##,
+                w - 20.0,
+                y(e),
+                y(e),
+                left - 4.0,
+                y(e) + 4.0
+            );
+        }
+        for (t, r) in rows.iter().enumerate() {
+            for (k, m) in r.metrics.iter().enumerate() {
+                let e = if *pick == 0 {
+                    m.heading_rmse_deg
+                } else {
+                    m.inclination_rmse_deg
+                };
+                let e = if e.is_finite() { e } else { 0.0 };
+                let x = left + t as f64 * slot + (k as f64 + 0.5) * bar;
+                let _ = writeln!(
+                    s,
+                    r#"<rect x="{x:.1}" y="{:.1}" width="{bar:.1}" height="{:.1}" fill="{}"/>"#,
+                    y(e),
+                    y0 + panel - y(e),
+                    colours[k]
+                );
+            }
+            if p == 1 {
+                let _ = writeln!(
+                    s,
+                    r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
+                    left + (t as f64 + 0.5) * slot,
+                    y0 + panel + 14.0,
+                    r.trial.get(..2).unwrap_or(&r.trial)
+                );
+            }
+        }
+    }
+    for (k, c) in COLUMNS.iter().enumerate() {
+        let x = left + 90.0 * k as f64;
+        let _ = writeln!(
+            s,
+            r#"<rect x="{x}" y="{}" width="12" height="12" fill="{}"/><text x="{}" y="{}">{c}</text>"#,
+            h - 30.0,
+            colours[k],
+            x + 16.0,
+            h - 20.0
+        );
+    }
+    s.push_str("</svg>\n");
+    s
+}
