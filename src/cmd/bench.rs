@@ -194,6 +194,9 @@ fn broad(dir: &std::path::Path, svg: Option<&std::path::Path>) -> Result<(), Str
         .core;
     let rows = broad::table::run_all(&trials, &cfg)?;
     print!("{}", broad::table::markdown(&rows));
+    println!();
+    let status = broad::status::run_all(&trials, &cfg);
+    print!("{}", broad::status::markdown(&status));
     if let Some(path) = svg {
         std::fs::write(path, broad::table::svg(&rows, 10.0))
             .map_err(|e| format!("{}: {e}", path.display()))?;

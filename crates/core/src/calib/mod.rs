@@ -280,6 +280,8 @@ impl Calibrator {
     pub fn fix(&mut self, cal: Calibration) {
         self.current = Some(cal);
         self.trusted = true;
+        self.determined = true;
+        self.given = true;
         self.fixed = true;
         self.status = MagStatus::Normal;
     }

@@ -1,11 +1,13 @@
 //! BROAD (Laidig et al. 2021), real IMU recordings with optical ground
 //! truth: the trials ([`data`]), the dataset's own error metrics
 //! ([`metrics`]), headingd's pure pipeline and VQF over a trial ([`run`]),
-//! and the benchmark's table and chart ([`table`]).
+//! the benchmark's table and chart ([`table`]), and what the calibration
+//! state said against the truth ([`status`]).
 
 pub mod data;
 pub mod metrics;
 pub mod run;
+pub mod status;
 pub mod table;
 
 pub use data::{load_dir, load_trial, Trial};

@@ -39,6 +39,8 @@ pub struct Run {
     pub quat: Vec<Option<Quat>>,
     /// The calibration state at the end (to start another trial warm).
     pub state: Option<CalState>,
+    /// `mag_st` per sample (b'-' where no ATT was published).
+    pub mag_st: Vec<u8>,
 }
 
 /// The trial's row `i` as the sample the decoder would have made.
@@ -73,13 +75,16 @@ pub fn run_headingd(trial: &Trial, cfg: &CoreConfig, start: &Start) -> Run {
     let mut out = Run {
         quat: Vec::with_capacity(trial.len()),
         state: None,
+        mag_st: Vec::with_capacity(trial.len()),
     };
     let mut records = Vec::new();
     for i in 0..trial.len() {
         p.process(&sample(trial, i), &mut records);
         let mut q = None;
+        let mut st = b'-';
         for r in records.drain(..) {
             if let Record::Att(a) = r {
+                st = a.mag_st.as_bytes().first().copied().unwrap_or(b'-');
                 q = match (a.mheading, a.pitch, a.roll) {
                     (Some(h), Some(p), Some(r)) => {
                         let u = from_hpr(h, p, r);
@@ -90,6 +95,7 @@ pub fn run_headingd(trial: &Trial, cfg: &CoreConfig, start: &Start) -> Run {
             }
         }
         out.quat.push(q);
+        out.mag_st.push(st);
     }
     out.state = p.calibration_state();
     out
