@@ -130,8 +130,8 @@ pub fn keys(raw: &RawConfig) -> Vec<Key> {
             Range::closed(1.0, 10_000.0),
         ),
         key(
-            "magnetometer.max_heading_unc_deg",
-            m.max_heading_unc_deg,
+            "magnetometer.n_bound_deg",
+            m.n_bound_deg,
             Range::above(0.0, 180.0),
         ),
         key(

@@ -8,7 +8,7 @@ use headingd_core::attitude::AttitudeConfig;
 use headingd_core::calib::als::AlsSettings;
 use headingd_core::calib::disturbance::DisturbanceConfig;
 use headingd_core::calib::rls::RlsSettings;
-use headingd_core::calib::CalibratorConfig;
+use headingd_core::calib::{Calibration, CalibratorConfig, EstimatorKind};
 use headingd_core::pipeline::CoreConfig;
 use headingd_core::protocol::witmotion::Scales;
 use headingd_core::protocol::{Protocol, ProtocolSetting};
@@ -134,6 +134,27 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
     }
     let m = &raw.magnetometer;
     let outputs = super::outputs::validate(o, &mut p.0);
+    if let Some(f) = &m.fixed {
+        let mm = nalgebra::Matrix3::from_fn(|r, c| f.m[r][c]);
+        p.check(
+            mm.iter().all(|v| v.is_finite()) && mm.determinant().abs() > 0.0,
+            "magnetometer.fixed.M",
+            "a finite, invertible 3x3 matrix (rows)",
+            format!("{:?}", f.m),
+        );
+        p.check(
+            f.h0.iter().all(|v| v.is_finite()),
+            "magnetometer.fixed.H0",
+            "three finite numbers (counts)",
+            format!("{:?}", f.h0),
+        );
+    }
+    p.check(
+        m.estimator != EstimatorKind::Fixed || m.fixed.is_some(),
+        "magnetometer.estimator",
+        "\"fixed\" together with a [magnetometer.fixed] table (M, H0)",
+        "\"fixed\"",
+    );
     if !p.0.is_empty() {
         return Err(ConfigError(p.0.join("\n")));
     }
@@ -166,7 +187,11 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
                     ..AlsSettings::default()
                 },
                 noise_counts: m.noise_counts,
-                max_heading_unc_deg: m.max_heading_unc_deg,
+                n_bound_deg: m.n_bound_deg,
+                prior: m.fixed.as_ref().map(|f| Calibration {
+                    m: nalgebra::Matrix3::from_fn(|r, c| f.m[r][c]),
+                    h0: nalgebra::Vector3::from(f.h0),
+                }),
                 gate_pct: m.gate_pct,
                 disturbance: DisturbanceConfig {
                     magnitude_pct: m.disturbance.magnitude_pct,
@@ -259,6 +284,31 @@ mod tests {
                 .field_strength,
             1.0
         );
+    }
+
+    #[test]
+    fn a_fixed_calibration_is_read_and_checked() {
+        let text = "[magnetometer]\nestimator = \"fixed\"\nn_bound_deg = 3.0\n[magnetometer.fixed]\nM = [[0.02, 0.0, 0.0], [0.0, 0.021, 0.0], [0.0, 0.0, 0.019]]\nH0 = [120.0, -40.0, 7.0]\n";
+        let c = validate(&parse(text, "t.toml").unwrap()).unwrap();
+        let cal = c.core.calibrator.prior.unwrap();
+        assert_eq!(cal.h0.x, 120.0);
+        assert_eq!(cal.m[(1, 1)], 0.021);
+        assert_eq!(c.core.calibrator.n_bound_deg, 3.0);
+        assert_eq!(c.core.calibrator.estimator, EstimatorKind::Fixed);
+        // "fixed" without the table, and a singular M, are refused by key
+        let e = validate(&parse("[magnetometer]\nestimator = \"fixed\"\n", "t.toml").unwrap())
+            .unwrap_err();
+        assert!(e.0.contains("magnetometer.estimator"), "{e}");
+        let bad = text.replace("0.021", "0.0").replace("0.02,", "0.0,");
+        let e = validate(&parse(&bad, "t.toml").unwrap()).unwrap_err();
+        assert!(e.0.contains("magnetometer.fixed.M"), "{e}");
+        let e = validate(&parse("[magnetometer]\nn_bound_deg = -1.0\n", "t.toml").unwrap())
+            .unwrap_err();
+        assert!(e.0.contains("magnetometer.n_bound_deg"), "{e}");
+        // the older name still reads
+        let c = validate(&parse("[magnetometer]\nmax_heading_unc_deg = 2.5\n", "t.toml").unwrap())
+            .unwrap();
+        assert_eq!(c.core.calibrator.n_bound_deg, 2.5);
     }
 
     #[test]

@@ -178,7 +178,8 @@ impl Pipeline {
         self.samples = samples;
     }
 
-    /// One assembled sample through calibration and heading.
+    /// One assembled sample through calibration and heading: what `push`
+    /// does with each decoded sample, callable with samples from elsewhere.
     pub fn process(&mut self, s: &Sample, out: &mut Vec<Record>) {
         self.n_samples += 1;
         // NaN, infinite and absurd values go before anything uses them
@@ -205,6 +206,14 @@ impl Pipeline {
                 .mheading_deg
                 .and_then(|h| declination.map(|d| (h + d).rem_euclid(360.0)));
             att.set_angles(true_h, a.mheading_deg, a.pitch_deg, a.roll_deg, a.dip_deg);
+            if a.mheading_deg.is_some() && self.calibrator.determined() {
+                att.heading_unc_deg = self
+                    .calibrator
+                    .quality()
+                    .heading_sigma_deg
+                    .filter(|s| s.is_finite())
+                    .map(|s| crate::report::round(2.0 * s, 2));
+            }
             att.rot = t
                 .rot_dpm
                 .filter(|r| r.is_finite())
@@ -283,6 +292,11 @@ impl Pipeline {
             self.attitude.set_gyro_bias_dps(&nalgebra::Vector3::from(b));
         }
         Ok(())
+    }
+
+    /// Uses a calibration known from elsewhere instead of learning one.
+    pub fn fix_calibration(&mut self, cal: crate::calib::Calibration) {
+        self.calibrator.fix(cal);
     }
 
     /// The calibrator, for its status, counters and state.
