@@ -44,6 +44,9 @@ pub enum What {
         /// Write a bar chart of the per-trial errors here.
         #[arg(long, value_name = "FILE")]
         svg: Option<PathBuf>,
+        /// The attitude mode, instead of the default configuration's.
+        #[arg(long, value_parser = ["ahrs", "vqf", "tilt"])]
+        mode: Option<String>,
     },
     /// Heading, pitch and roll of each attitude mode, driving and still.
     Attitude {
@@ -58,7 +61,7 @@ pub enum What {
 
 pub fn run(a: Args) -> Result<(), String> {
     match a.what {
-        What::Broad { data, svg } => broad(&data, svg.as_deref()),
+        What::Broad { data, svg, mode } => broad(&data, svg.as_deref(), mode.as_deref()),
         What::FusionInput {
             scenario,
             seed,
@@ -181,17 +184,27 @@ pub fn run(a: Args) -> Result<(), String> {
 }
 
 /// The daemon's default configuration (no file), on BROAD's trials.
-fn broad(dir: &std::path::Path, svg: Option<&std::path::Path>) -> Result<(), String> {
+fn broad(
+    dir: &std::path::Path,
+    svg: Option<&std::path::Path>,
+    mode: Option<&str>,
+) -> Result<(), String> {
     use headingd_lab::broad;
     let started = std::time::Instant::now();
     let trials = broad::load_dir(dir).map_err(|e| e.to_string())?;
     if trials.is_empty() {
         return Err(format!("{}: no *.csv.gz trials", dir.display()));
     }
-    let cfg = headingd::config::parse("", "defaults")
+    let mut cfg = headingd::config::parse("", "defaults")
         .and_then(|raw| headingd::config::validate::validate(&raw))
         .map_err(|e| e.to_string())?
         .core;
+    cfg.attitude.mode = match mode {
+        Some("vqf") => Mode::Vqf,
+        Some("tilt") => Mode::Tilt,
+        Some(_) => Mode::Ahrs,
+        None => cfg.attitude.mode,
+    };
     let rows = broad::table::run_all(&trials, &cfg)?;
     print!("{}", broad::table::markdown(&rows));
     if let Some(path) = svg {

@@ -25,7 +25,8 @@ pub struct RawConfig {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct RawAttitude {
-    /// "ahrs" (gyro-aided; the default) or "tilt" (accelerometer only).
+    /// "ahrs" (gyro-aided; the default), "vqf" (VQF with the car model) or
+    /// "tilt" (accelerometer only).
     pub mode: headingd_core::attitude::Mode,
     /// "car" (lateral force = speed × yaw rate) or "generic".
     pub vehicle: headingd_core::attitude::ahrs::Vehicle,
@@ -37,6 +38,20 @@ pub struct RawAttitude {
     pub accel_noise_g: f64,
     /// Heading noise of one magnetometer reading, degrees.
     pub heading_noise_deg: f64,
+    /// `vqf` mode: how slowly inclination follows the accelerometer, s (VQF's τ_acc).
+    pub tau_acc_s: f64,
+    /// How slowly heading follows the magnetometer, s (VQF's τ_mag).
+    pub tau_mag_s: f64,
+    /// Reject a field whose magnitude or dip departs from the filter's reference.
+    pub mag_dist_rejection: bool,
+    /// Learn the gyro bias at rest, and in motion.
+    pub rest_bias_est: bool,
+    pub motion_bias_est: bool,
+    /// When the gyro reading applies, samples: 0 = mean over the step just
+    /// ended, -0.5 = the rate at its end, positive = later.
+    pub gyro_timing: f64,
+    /// Learn `gyro_timing` from the accelerometer while turning.
+    pub gyro_timing_learn: bool,
 }
 
 impl Default for RawAttitude {
@@ -49,6 +64,13 @@ impl Default for RawAttitude {
             gyro_bias_walk_dps: a.ahrs.gyro_bias_walk_dps,
             accel_noise_g: a.ahrs.accel_noise_g,
             heading_noise_deg: a.ahrs.heading_noise_deg,
+            tau_acc_s: a.vqf.tau_acc_s,
+            tau_mag_s: a.vqf.tau_mag_s,
+            mag_dist_rejection: a.vqf.mag_dist_rejection,
+            rest_bias_est: a.vqf.rest_bias_est,
+            motion_bias_est: a.vqf.motion_bias_est,
+            gyro_timing: a.vqf.gyro_timing,
+            gyro_timing_learn: a.vqf.gyro_timing_learn,
         }
     }
 }

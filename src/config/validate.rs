@@ -4,6 +4,7 @@
 use super::raw::{ProtocolName, RawBaud, RawConfig, RawMounting};
 use super::{Config, ConfigError};
 use headingd_core::attitude::ahrs::AhrsConfig;
+use headingd_core::attitude::vqf::VqfConfig;
 use headingd_core::attitude::AttitudeConfig;
 use headingd_core::calib::als::AlsSettings;
 use headingd_core::calib::disturbance::DisturbanceConfig;
@@ -72,6 +73,26 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         d.rate_hz,
     );
     p.positive("device.accel_range_g", d.accel_range_g);
+    let at = &raw.attitude;
+    p.positive("attitude.accel_noise_g", at.accel_noise_g);
+    p.check(
+        at.tau_acc_s.is_finite() && (0.1..=100.0).contains(&at.tau_acc_s),
+        "attitude.tau_acc_s",
+        "between 0.1 and 100",
+        at.tau_acc_s,
+    );
+    p.check(
+        at.tau_mag_s.is_finite() && (0.1..=1000.0).contains(&at.tau_mag_s),
+        "attitude.tau_mag_s",
+        "between 0.1 and 1000",
+        at.tau_mag_s,
+    );
+    p.check(
+        at.gyro_timing.is_finite() && (-2.0..=1.5).contains(&at.gyro_timing),
+        "attitude.gyro_timing",
+        "between -2 and 1.5 (samples)",
+        at.gyro_timing,
+    );
     p.positive("device.gyro_range_dps", d.gyro_range_dps);
     p.check(
         d.stale_margin_s.is_finite() && (0.0..=60.0).contains(&d.stale_margin_s),
@@ -296,6 +317,18 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
                     accel_noise_g: raw.attitude.accel_noise_g,
                     heading_noise_deg: raw.attitude.heading_noise_deg,
                     ..AhrsConfig::default()
+                },
+                vqf: VqfConfig {
+                    vehicle: raw.attitude.vehicle,
+                    accel_noise_g: raw.attitude.accel_noise_g,
+                    tau_acc_s: raw.attitude.tau_acc_s,
+                    tau_mag_s: raw.attitude.tau_mag_s,
+                    mag_dist_rejection: raw.attitude.mag_dist_rejection,
+                    rest_bias_est: raw.attitude.rest_bias_est,
+                    motion_bias_est: raw.attitude.motion_bias_est,
+                    gyro_timing: raw.attitude.gyro_timing,
+                    gyro_timing_learn: raw.attitude.gyro_timing_learn,
+                    ..VqfConfig::default()
                 },
             },
             protocol,

@@ -5,7 +5,9 @@
 //! pitch is positive nose up; roll is positive right side down.
 
 pub mod ahrs;
+pub mod car;
 pub mod tilt;
+pub mod vqf;
 
 pub use tilt::{heading_deg, roll_pitch_deg, Attitude};
 
@@ -13,6 +15,7 @@ use crate::calib::MagStatus;
 use crate::sample::Sample;
 use ahrs::{Ahrs, AhrsConfig, Input};
 use nalgebra::Vector3;
+use vqf::{VqfAhrs, VqfConfig};
 
 /// How attitude is found.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -22,12 +25,16 @@ pub enum Mode {
     Tilt,
     /// Gyro-aided filter ([`ahrs`]); tilt for samples without a gyro.
     Ahrs,
+    /// VQF with the self-checking car model ([`vqf`]); tilt for samples
+    /// without a gyro.
+    Vqf,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AttitudeConfig {
     pub mode: Mode,
     pub ahrs: AhrsConfig,
+    pub vqf: VqfConfig,
 }
 
 impl Default for AttitudeConfig {
@@ -35,6 +42,7 @@ impl Default for AttitudeConfig {
         AttitudeConfig {
             mode: Mode::Ahrs,
             ahrs: AhrsConfig::default(),
+            vqf: VqfConfig::default(),
         }
     }
 }
@@ -52,6 +60,7 @@ pub struct Solved {
 pub struct AttitudeEngine {
     mode: Mode,
     ahrs: Ahrs,
+    vqf: VqfAhrs,
 }
 
 impl AttitudeEngine {
@@ -59,6 +68,7 @@ impl AttitudeEngine {
         AttitudeEngine {
             mode: cfg.mode,
             ahrs: Ahrs::new(cfg.ahrs),
+            vqf: VqfAhrs::new(cfg.vqf),
         }
     }
 
@@ -74,23 +84,31 @@ impl AttitudeEngine {
     ) -> Option<Solved> {
         let accel = s.accel_g.as_ref()?;
         match (self.mode, s.gyro_dps.as_ref()) {
-            (Mode::Ahrs, Some(gyro)) => {
+            (Mode::Ahrs | Mode::Vqf, Some(gyro)) => {
                 let usable = mag.filter(|_| !matches!(status, MagStatus::Low | MagStatus::High));
-                let a = self.ahrs.update(&Input {
+                let input = Input {
                     dt_s,
                     gyro_dps: gyro,
                     accel_g: accel,
                     mag: usable,
                     mag_trusted: status == MagStatus::Normal,
-                })?;
+                };
+                let a = match self.mode {
+                    Mode::Vqf => self.vqf.update(&input)?,
+                    _ => self.ahrs.update(&input)?,
+                };
                 // a disturbed field still gives the gyro-held heading
                 let attitude = Attitude {
                     mheading_deg: mag.and(self.heading_deg(&a)),
                     ..a
                 };
+                let rate = match self.mode {
+                    Mode::Vqf => self.vqf.heading_rate_dps(),
+                    _ => self.ahrs.heading_rate_dps(),
+                };
                 Some(Solved {
                     attitude,
-                    rot_dpm: Some(self.ahrs.heading_rate_dps() * 60.0),
+                    rot_dpm: Some(rate * 60.0),
                 })
             }
             (_, gyro) => {
@@ -105,14 +123,22 @@ impl AttitudeEngine {
     }
 
     fn heading_deg(&self, a: &Attitude) -> Option<f64> {
-        a.mheading_deg.or_else(|| self.ahrs.mheading_deg())
+        a.mheading_deg.or_else(|| match self.mode {
+            Mode::Vqf => self.vqf.mheading_deg(),
+            _ => self.ahrs.mheading_deg(),
+        })
     }
 
     pub fn gyro_bias_dps(&self) -> Option<Vector3<f64>> {
-        (self.mode == Mode::Ahrs).then(|| self.ahrs.gyro_bias_dps())
+        match self.mode {
+            Mode::Ahrs => Some(self.ahrs.gyro_bias_dps()),
+            Mode::Vqf => Some(self.vqf.gyro_bias_dps()),
+            Mode::Tilt => None,
+        }
     }
 
     pub fn set_gyro_bias_dps(&mut self, b: &Vector3<f64>) {
         self.ahrs.set_gyro_bias_dps(b);
+        self.vqf.set_gyro_bias_dps(b);
     }
 }

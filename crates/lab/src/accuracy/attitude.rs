@@ -69,12 +69,13 @@ fn stats(errs: &[Option<f64>], t: &[(f64, Option<f64>)], from_s: f64) -> ErrorSt
 pub fn run_all(seeds: u64) -> Vec<AttRow> {
     let mut rows = Vec::new();
     for c in cases() {
-        for mode in [Mode::Tilt, Mode::Ahrs] {
+        for mode in [Mode::Tilt, Mode::Ahrs, Mode::Vqf] {
             let mut row = AttRow {
                 case: c.label.to_string(),
                 mode: match mode {
                     Mode::Tilt => "tilt (accelerometer only)".into(),
                     Mode::Ahrs => "ahrs (car model)".into(),
+                    Mode::Vqf => "vqf (car model)".into(),
                 },
                 ..AttRow::default()
             };

@@ -1,0 +1,421 @@
+//! Gyro-aided attitude (`mode = "vqf"`): VQF (Laidig and Seel, *Information Fusion* 2023,
+//! the `vqf-rs` port of the reference implementation) with headingd's
+//! vehicle model around it.
+//!
+//! ```text
+//! gyro ──────────────────────────────► VQF: q ← q ⊗ Exp(ω dt)   (bias removed inside)
+//! accel ─► − car force [a, v·ω_z, 0] ─► VQF: inclination (low-pass, τ_acc)
+//! mag (calibrated, not flagged) ─────► VQF: heading (τ_mag, its own disturbance rejection)
+//! ```
+//!
+//! VQF estimates the gyro bias at rest and in motion and rejects magnetic
+//! disturbances on its own; the calibrator's `L`/`P` flags keep a field it
+//! has seen disturbed away from it too. With `vehicle = "car"` the
+//! [`CarModel`] predicts the force a car feels beyond gravity and takes it
+//! off the accelerometer while the motion fits a car, and steps aside when
+//! it does not. Time steps come from sample times, never the clock.
+
+use super::ahrs::{Input, Vehicle};
+use super::car::{CarConfig, CarModel};
+use super::tilt::{heading_deg, Attitude};
+use crate::geometry::heading_pitch_roll_deg;
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+
+const G: f64 = 9.806_65;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VqfConfig {
+    pub vehicle: Vehicle,
+    /// The car model's accelerometer noise plus what it leaves out, g.
+    pub accel_noise_g: f64,
+    /// Car model: longitudinal acceleration, typical size (m/s²) and
+    /// correlation time (s).
+    pub accel_sd_ms2: f64,
+    pub accel_tau_s: f64,
+    /// VQF's accelerometer time constant, s: how slowly inclination follows
+    /// the accelerometer.
+    pub tau_acc_s: f64,
+    /// VQF's magnetometer time constant, s: how slowly heading follows the
+    /// magnetometer.
+    pub tau_mag_s: f64,
+    /// VQF rejects a field whose magnitude or dip departs from its reference.
+    pub mag_dist_rejection: bool,
+    /// VQF learns the gyro bias while at rest, and while moving.
+    pub rest_bias_est: bool,
+    pub motion_bias_est: bool,
+    /// When the gyro's reading applies, in samples (see [`GyroTiming`]):
+    /// 0 = the mean rate over the step just ended, −0.5 = the rate at its
+    /// end, positive = later still.
+    pub gyro_timing: f64,
+    /// Learn the timing from the accelerometer while turning.
+    pub gyro_timing_learn: bool,
+}
+
+impl Default for VqfConfig {
+    fn default() -> VqfConfig {
+        VqfConfig {
+            vehicle: Vehicle::Car,
+            accel_noise_g: 0.02,
+            accel_sd_ms2: 1.5,
+            accel_tau_s: 3.0,
+            tau_acc_s: 3.0,
+            tau_mag_s: 10.0,
+            mag_dist_rejection: true,
+            rest_bias_est: true,
+            motion_bias_est: true,
+            gyro_timing: 0.0,
+            gyro_timing_learn: false,
+        }
+    }
+}
+
+/// `vqf_rs::VQF` with `Clone` and `Debug`: its parameters and state are
+/// plain data, and the coefficients follow from the parameters.
+struct Vqf {
+    ts: f64,
+    f: vqf_rs::VQF,
+}
+
+impl Clone for Vqf {
+    fn clone(&self) -> Vqf {
+        let mut f = vqf_rs::VQF::new(self.ts, None, None, Some(*self.f.params()));
+        *f.state_mut() = *self.f.state();
+        Vqf { ts: self.ts, f }
+    }
+}
+
+impl std::fmt::Debug for Vqf {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let q = self.f.quat_9d();
+        f.debug_struct("Vqf")
+            .field("ts", &self.ts)
+            .field("quat_9d", &[q.0, q.1, q.2, q.3])
+            .field("bias", &self.f.bias_estimate())
+            .finish()
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct VqfAhrs {
+    cfg: VqfConfig,
+    /// Made at the first sample, whose period sets VQF's sample time.
+    vqf: Option<Vqf>,
+    car: Option<CarModel>,
+    /// A bias to start from, rad/s (restored with the calibration).
+    start_bias: Option<Vector3<f64>>,
+    /// Heading rate, °/s clockwise, of the last step.
+    rate_dps: f64,
+    was_trusted: bool,
+    /// A field has reached the filter since it started.
+    had_mag: bool,
+    creep: Creep,
+    timing: GyroTiming,
+    /// Time since the filter started, s.
+    run_s: f64,
+}
+
+/// The car model starts this long after the filter, s.
+const CAR_START_S: f64 = 1.0;
+
+/// When the gyro's reading applies, learned from how the accelerometer
+/// disagrees with it. The rate used over a step is `g_k + s (g_k − g_{k−1})`:
+/// `s = 0` takes the reading as the mean over the step just ended (a module
+/// whose gyro is filtered, VQF's convention), `s = −½` as the rate at the
+/// step's end (the mean of both ends), `s > 0` a gyro later still. A wrong
+/// `s` leaves the attitude behind (or ahead of) the rotation by
+/// `Δs · dt · ω`, which shows as gravity predicted off the measured one
+/// along `up × ω`; `s` moves against that correlation.
+#[derive(Clone, Debug)]
+struct GyroTiming {
+    last: Option<Vector3<f64>>,
+    s: f64,
+}
+
+/// Adaptation gain of the gyro timing, per sample.
+const TIMING_GAIN: f64 = 0.002;
+
+impl GyroTiming {
+    /// The rate to integrate over this step, rad/s.
+    fn rate(&mut self, g: &Vector3<f64>) -> Vector3<f64> {
+        let w = self.last.map_or(*g, |p| g + (g - p) * self.s);
+        self.last = Some(*g);
+        w
+    }
+
+    /// Learns from gravity predicted (`up_pred`) and measured (`f`, m/s²)
+    /// while the body turns at `w` (rad/s) over steps of `dt`.
+    fn learn(&mut self, up_pred: &Vector3<f64>, f: &Vector3<f64>, w: &Vector3<f64>, dt: f64) {
+        let Some(u) = f.try_normalize(1e-9) else {
+            return;
+        };
+        if ((f.norm() / G) - 1.0).abs() > 0.03 || w.norm() < 0.1 || !(dt > 0.0) {
+            return;
+        }
+        let axis = u.cross(w);
+        let n2 = axis.norm_squared();
+        if n2 < 1e-4 {
+            return;
+        }
+        let d = up_pred.normalize() - u;
+        let step = d.dot(&axis) / (dt * n2);
+        if step.is_finite() {
+            self.s = (self.s - TIMING_GAIN * step.clamp(-5.0, 5.0)).clamp(-2.0, 1.5);
+        }
+    }
+}
+
+/// Slow rotation that VQF's rest detection cannot see (its test is how
+/// much the gyro varies, so a steady 1°/s about a level axis looks like
+/// bias): the direction of gravity drifting in body axes. Two low-passes of
+/// it lag apart by the rate times the difference of their time constants.
+#[derive(Clone, Debug, Default)]
+struct Creep {
+    up: Option<(Vector3<f64>, Vector3<f64>)>,
+}
+
+/// Time constants of the two low-passes, s.
+const CREEP_FAST_S: f64 = 0.2;
+const CREEP_SLOW_S: f64 = 1.0;
+/// Angle between the two above which the body is turning, rad (0.25°:
+/// about 0.3°/s).
+const CREEP_ANGLE: f64 = 0.25 * std::f64::consts::PI / 180.0;
+
+impl Creep {
+    /// Whether gravity is turning in body axes (`accel` in any unit).
+    fn turning(&mut self, accel: &Vector3<f64>, dt: f64) -> bool {
+        let Some(u) = accel.try_normalize(1e-9) else {
+            return false;
+        };
+        let (fast, slow) = self.up.get_or_insert((u, u));
+        *fast += (u - *fast) * (dt / CREEP_FAST_S).min(1.0);
+        *slow += (u - *slow) * (dt / CREEP_SLOW_S).min(1.0);
+        fast.angle(slow) > CREEP_ANGLE
+    }
+}
+
+/// Uncertainty of a restored gyro bias, rad/s (0.05°/s).
+const RESTORED_BIAS_SIGMA: f64 = 0.05 * std::f64::consts::PI / 180.0;
+
+impl VqfAhrs {
+    pub fn new(cfg: VqfConfig) -> VqfAhrs {
+        VqfAhrs {
+            cfg,
+            vqf: None,
+            car: (cfg.vehicle == Vehicle::Car).then(|| {
+                CarModel::new(CarConfig {
+                    accel_noise_g: cfg.accel_noise_g,
+                    accel_sd_ms2: cfg.accel_sd_ms2,
+                    accel_tau_s: cfg.accel_tau_s,
+                })
+            }),
+            start_bias: None,
+            rate_dps: 0.0,
+            was_trusted: false,
+            had_mag: false,
+            creep: Creep::default(),
+            run_s: 0.0,
+            timing: GyroTiming {
+                last: None,
+                s: cfg.gyro_timing,
+            },
+        }
+    }
+
+    fn params(&self) -> vqf_rs::Params {
+        vqf_rs::Params {
+            tau_acc: self.cfg.tau_acc_s,
+            tau_mag: self.cfg.tau_mag_s,
+            mag_dist_rejection_enabled: self.cfg.mag_dist_rejection,
+            rest_bias_est_enabled: self.cfg.rest_bias_est,
+            motion_bias_est_enabled: self.cfg.motion_bias_est,
+            ..vqf_rs::Params::default()
+        }
+    }
+
+    pub fn gyro_bias_dps(&self) -> Vector3<f64> {
+        match &self.vqf {
+            Some(v) => Vector3::from(v.f.bias_estimate().0).map(f64::to_degrees),
+            None => self.start_bias.unwrap_or_default().map(f64::to_degrees),
+        }
+    }
+
+    /// Starts from a known gyro bias (restored with the calibration).
+    pub fn set_gyro_bias_dps(&mut self, b: &Vector3<f64>) {
+        if b.iter().all(|v| v.is_finite() && v.abs() < 10.0) {
+            let b = b.map(f64::to_radians);
+            self.start_bias = Some(b);
+            if let Some(v) = &mut self.vqf {
+                v.f.set_bias_estimate([b.x, b.y, b.z], Some(RESTORED_BIAS_SIGMA));
+            }
+        }
+    }
+
+    /// Estimated speed, m/s (car model; 0 without one).
+    pub fn speed_ms(&self) -> f64 {
+        self.car.as_ref().map_or(0.0, CarModel::speed_ms)
+    }
+
+    /// Whether the car model is in use now.
+    pub fn car_active(&self) -> bool {
+        self.car.as_ref().is_some_and(CarModel::active)
+    }
+
+    /// The filter's magnetic heading, degrees, once a field has reached it.
+    pub fn mheading_deg(&self) -> Option<f64> {
+        let v = self.vqf.as_ref().filter(|_| self.had_mag)?;
+        Some(heading_pitch_roll_deg(&rotation(v.f.quat_9d())).0)
+    }
+
+    /// The learned gyro timing (see [`GyroTiming`]), samples.
+    pub fn gyro_timing(&self) -> f64 {
+        self.timing.s
+    }
+
+    /// Heading rate, °/s clockwise (negative = turning to port).
+    pub fn heading_rate_dps(&self) -> f64 {
+        self.rate_dps
+    }
+
+    /// One sample through the filter; `None` for a sample it cannot use.
+    pub fn update(&mut self, inp: &Input) -> Option<Attitude> {
+        let finite = inp
+            .gyro_dps
+            .iter()
+            .chain(inp.accel_g.iter())
+            .all(|v| v.is_finite());
+        if !finite || !(inp.accel_g.norm() > 1e-3) {
+            return None;
+        }
+        if self.vqf.is_none() {
+            let ts = if inp.dt_s > 0.0 && inp.dt_s <= 1.0 {
+                inp.dt_s
+            } else {
+                0.1
+            };
+            let mut f = vqf_rs::VQF::new(ts, None, None, Some(self.params()));
+            if let Some(b) = self.start_bias {
+                f.set_bias_estimate([b.x, b.y, b.z], Some(RESTORED_BIAS_SIGMA));
+            }
+            self.vqf = Some(Vqf { ts, f });
+        }
+        let dt = inp.dt_s.clamp(0.0, 1.0);
+        let w_m = inp.gyro_dps.map(f64::to_radians);
+        let f_ms2 = inp.accel_g * G;
+        let v = self.vqf.as_mut()?;
+        let w_step = self.timing.rate(&w_m);
+        v.f.update_gyr_with_ts([w_step.x, w_step.y, w_step.z], dt);
+        let bias = Vector3::from(v.f.bias_estimate().0);
+        let w = w_m - bias;
+        self.run_s += dt;
+        let accel = match &mut self.car {
+            // the filter's first inclination comes from the accelerometer:
+            // the model starts once it has settled
+            Some(car) if self.run_s > CAR_START_S => {
+                let up = rotation(v.f.quat_6d()).transpose() * Vector3::new(0.0, 0.0, G);
+                let force = car.step(&f_ms2, &up, &w, dt, v.f.rest_detected());
+                f_ms2 - force
+            }
+            _ => f_ms2,
+        };
+        if self.creep.turning(&f_ms2, dt) {
+            // not at rest, whatever the gyro's steadiness says
+            v.f.state_mut().rest_t = 0.0;
+            v.f.state_mut().rest_detected = false;
+        }
+        if self.cfg.gyro_timing_learn {
+            let up = rotation(v.f.quat_6d()).transpose() * Vector3::z();
+            self.timing.learn(&up, &accel, &w, dt);
+        }
+        v.f.update_acc([accel.x, accel.y, accel.z]);
+        if let Some(m) = inp.mag.filter(|m| m.iter().all(|x| x.is_finite())) {
+            if inp.mag_trusted && !self.was_trusted {
+                // converge to the newly trusted calibration's heading at once
+                v.f.state_mut().k_mag_init = 1.0;
+            }
+            v.f.update_mag([m.x, m.y, m.z]);
+            self.had_mag = true;
+        }
+        self.was_trusted = inp.mag_trusted && inp.mag.is_some();
+        let r = rotation(v.f.quat_9d());
+        self.rate_dps = -(r * w).z.to_degrees();
+        let (h, pitch, roll) = heading_pitch_roll_deg(&r);
+        let up = r.transpose() * Vector3::z();
+        let dip = inp.mag.and_then(|m| heading_deg(&up, m)).map(|x| x.1);
+        Some(Attitude {
+            roll_deg: roll,
+            pitch_deg: pitch,
+            mheading_deg: inp.mag.map(|_| h),
+            dip_deg: dip,
+        })
+    }
+}
+
+/// VQF's quaternion (body → its earth frame: east-north-up for 9D) as a
+/// rotation matrix.
+fn rotation(q: vqf_rs::Quaternion) -> Matrix3<f64> {
+    UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q.0, q.1, q.2, q.3))
+        .to_rotation_matrix()
+        .into_inner()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::ahrs::from_hpr;
+    use super::*;
+    use crate::geometry::angle_diff_deg;
+
+    #[test]
+    fn learns_the_gyro_bias_while_still_and_holds_attitude() {
+        let mut a = VqfAhrs::new(VqfConfig::default());
+        let q = from_hpr(40.0, 3.0, -2.0);
+        let r = q.to_rotation_matrix().into_inner();
+        let accel = r.transpose() * Vector3::z();
+        let mag = r.transpose() * Vector3::new(0.1, 0.45, -0.88);
+        let bias = Vector3::new(0.3, -0.2, 0.25);
+        let mut out = None;
+        for _ in 0..1500 {
+            out = a.update(&Input {
+                dt_s: 0.02,
+                gyro_dps: &bias,
+                accel_g: &accel,
+                mag: Some(&mag),
+                mag_trusted: true,
+            });
+        }
+        let o = out.unwrap();
+        assert!(
+            (a.gyro_bias_dps() - bias).norm() < 0.02,
+            "{}",
+            a.gyro_bias_dps()
+        );
+        assert!(
+            (o.pitch_deg - 3.0).abs() < 0.05 && (o.roll_deg + 2.0).abs() < 0.05,
+            "{o:?}"
+        );
+        let (h_true, _) = heading_deg(&accel, &mag).unwrap();
+        assert!(
+            angle_diff_deg(o.mheading_deg.unwrap(), h_true).abs() < 0.1,
+            "{o:?}"
+        );
+    }
+
+    #[test]
+    fn a_clone_continues_exactly_as_the_original() {
+        let mut a = VqfAhrs::new(VqfConfig::default());
+        let w = Vector3::new(5.0, -3.0, 20.0);
+        let f = Vector3::new(0.1, 0.0, 0.99);
+        let m = Vector3::new(0.3, 0.1, -0.9);
+        let inp = Input {
+            dt_s: 0.01,
+            gyro_dps: &w,
+            accel_g: &f,
+            mag: Some(&m),
+            mag_trusted: true,
+        };
+        for _ in 0..100 {
+            a.update(&inp);
+        }
+        let mut b = a.clone();
+        assert_eq!(a.update(&inp), b.update(&inp));
+    }
+}
