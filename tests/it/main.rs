@@ -8,6 +8,7 @@
 
 mod attitude;
 mod baud_auto;
+mod broad;
 mod calibration;
 mod capture;
 mod churn;

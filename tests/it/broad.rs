@@ -1,0 +1,97 @@
+//! BROAD's real recordings (`../shared/data/broad` beside the checkout)
+//! through the pipeline in `vqf` mode, warm-started from the state trial 01
+//! left, against VQF given the dataset's own calibration. Skipped, saying
+//! so, where the data is not there.
+
+use headingd_core::attitude::Mode;
+use headingd_core::pipeline::CoreConfig;
+use headingd_lab::broad::run::{as_saved, run_headingd, run_vqf, Start};
+use headingd_lab::broad::{evaluate, load_trial, Trial, TrialMetrics};
+use std::path::PathBuf;
+
+fn data_dir() -> Option<PathBuf> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/broad");
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        println!("skipped: {} is not there", dir.display());
+        None
+    }
+}
+
+fn trial(dir: &std::path::Path, name: &str) -> Trial {
+    load_trial(&dir.join(format!("{name}.csv.gz"))).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn vqf_mode() -> CoreConfig {
+    let mut cfg = headingd::config::validate::validate(&headingd::config::parse("", "t").unwrap())
+        .unwrap()
+        .core;
+    cfg.attitude.mode = Mode::Vqf;
+    cfg
+}
+
+fn metrics(t: &Trial, q: &[Option<[f64; 4]>]) -> TrialMetrics {
+    evaluate(q, &t.ref_q, &t.movement)
+}
+
+#[test]
+fn vqf_mode_warm_start_is_within_vqfs_figures_on_rotation_translation_and_vibration() {
+    let Some(dir) = data_dir() else { return };
+    let cfg = vqf_mode();
+    let first = trial(&dir, "01_undisturbed_slow_rotation_A");
+    let state = run_headingd(&first, &cfg, &Start::Cold)
+        .state
+        .and_then(|s| as_saved(&s))
+        .expect("trial 01 leaves a calibration state");
+    let warm = Start::Warm(Box::new(state));
+    let names = [
+        "04_undisturbed_slow_rotation_with_breaks_A",
+        "15_undisturbed_fast_translation_A",
+        "26_disturbed_phone_vibration_A",
+    ];
+    let (mut sum_h, mut sum_i) = (0.0, 0.0);
+    for name in names {
+        let t = trial(&dir, name);
+        let ours = metrics(&t, &run_headingd(&t, &cfg, &warm).quat);
+        let vqf = metrics(&t, &run_vqf(&t));
+        println!(
+            "{name}: headingd {:.2}/{:.2}, VQF {:.2}/{:.2}",
+            ours.heading_rmse_deg,
+            ours.inclination_rmse_deg,
+            vqf.heading_rmse_deg,
+            vqf.inclination_rmse_deg
+        );
+        // every movement sample has a heading from a restored calibration
+        assert!(ours.missing_share() < 0.01, "{name}: {ours:?}");
+        // no trial worse than VQF's by more than the target's 2° (with margin)
+        assert!(
+            ours.heading_rmse_deg < vqf.heading_rmse_deg + 1.5,
+            "{name}: {ours:?} vs {vqf:?}"
+        );
+        assert!(
+            ours.inclination_rmse_deg < vqf.inclination_rmse_deg + 0.2,
+            "{name}: {ours:?} vs {vqf:?}"
+        );
+        sum_h += ours.heading_rmse_deg;
+        sum_i += ours.inclination_rmse_deg;
+    }
+    let n = names.len() as f64;
+    // measured 1.31° / 0.61°; the target on all 15 trials is 2.5° / 0.75°
+    assert!(
+        sum_h / n < 2.0 && sum_i / n < 0.75,
+        "means {} / {}",
+        sum_h / n,
+        sum_i / n
+    );
+}
+
+#[test]
+fn a_cold_start_gives_a_heading_to_nearly_every_movement_sample() {
+    let Some(dir) = data_dir() else { return };
+    let t = trial(&dir, "26_disturbed_phone_vibration_A");
+    let m = metrics(&t, &run_headingd(&t, &vqf_mode(), &Start::Cold).quat);
+    // measured 3.1 %; the target is at most 5 %
+    assert!(m.missing_share() < 0.05, "{m:?}");
+    assert!(m.inclination_rmse_deg < 0.9, "{m:?}");
+}
