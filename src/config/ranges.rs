@@ -77,6 +77,17 @@ pub fn keys(raw: &RawConfig) -> Vec<Key> {
     let l = &raw.location;
     let mut k = vec![
         key("device.rate_hz", d.rate_hz, Range::closed(0.1, 1000.0)),
+        key("attitude.tau_acc_s", a.tau_acc_s, Range::closed(0.1, 100.0)),
+        key(
+            "attitude.tau_mag_s",
+            a.tau_mag_s,
+            Range::closed(0.1, 1000.0),
+        ),
+        key(
+            "attitude.gyro_timing",
+            a.gyro_timing,
+            Range::closed(-2.0, 1.5),
+        ),
         key(
             "device.accel_range_g",
             d.accel_range_g,

@@ -4,6 +4,7 @@
 use super::raw::{ProtocolName, RawBaud, RawConfig, RawMounting};
 use super::{Config, ConfigError};
 use headingd_core::attitude::ahrs::AhrsConfig;
+use headingd_core::attitude::vqf::VqfConfig;
 use headingd_core::attitude::AttitudeConfig;
 use headingd_core::calib::als::AlsSettings;
 use headingd_core::calib::disturbance::DisturbanceConfig;
@@ -219,6 +220,18 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
                     accel_noise_g: raw.attitude.accel_noise_g,
                     heading_noise_deg: raw.attitude.heading_noise_deg,
                     ..AhrsConfig::default()
+                },
+                vqf: VqfConfig {
+                    vehicle: raw.attitude.vehicle,
+                    accel_noise_g: raw.attitude.accel_noise_g,
+                    tau_acc_s: raw.attitude.tau_acc_s,
+                    tau_mag_s: raw.attitude.tau_mag_s,
+                    mag_dist_rejection: raw.attitude.mag_dist_rejection,
+                    rest_bias_est: raw.attitude.rest_bias_est,
+                    motion_bias_est: raw.attitude.motion_bias_est,
+                    gyro_timing: raw.attitude.gyro_timing,
+                    gyro_timing_learn: raw.attitude.gyro_timing_learn,
+                    ..VqfConfig::default()
                 },
             },
             protocol,

@@ -8,6 +8,8 @@
 
 mod attitude;
 mod baud_auto;
+mod broad;
+mod broad_real;
 mod calibration;
 mod capture;
 mod churn;
