@@ -10,7 +10,193 @@
 //! written here.
 
 use super::att::Att;
-use std::io::Write;
+
+/// A record's numbers and field names, gathered in a fixed buffer on the
+/// stack and copied into the output once: one copy per run of fields
+/// instead of one short copy per key, sign, digit group and point.
+pub(crate) struct Tail {
+    b: [u8; TAIL],
+    n: usize,
+}
+
+/// Room for every field written between two flushes: a key is at most 24
+/// bytes, a number at most 25 (serde_json's longest f64, or 17 on the fast
+/// path), and no run holds more than 20 fields. `put` refuses rather than
+/// overflows.
+const TAIL: usize = 1024;
+
+impl Tail {
+    pub(crate) fn new() -> Tail {
+        Tail {
+            b: [0u8; TAIL],
+            n: 0,
+        }
+    }
+
+    #[inline(always)]
+    pub(crate) fn put(&mut self, s: &[u8]) {
+        if let Some(dst) = self.b.get_mut(self.n..self.n + s.len()) {
+            dst.copy_from_slice(s);
+            self.n += s.len();
+        }
+    }
+
+    #[inline(always)]
+    fn byte(&mut self, c: u8) {
+        if let Some(dst) = self.b.get_mut(self.n) {
+            *dst = c;
+            self.n += 1;
+        }
+    }
+
+    /// Moves what was gathered to `out`.
+    pub(crate) fn flush(&mut self, out: &mut Vec<u8>) {
+        out.extend_from_slice(&self.b[..self.n]);
+        self.n = 0;
+    }
+
+    /// `v` as serde_json prints it; see [`write_f64`].
+    pub(crate) fn num(&mut self, v: f64) {
+        // serde_json switches to exponent notation below 1e-5
+        if v.is_finite() && v.abs() < 1e9 && (v == 0.0 || v.abs() >= 1e-5) {
+            let scaled = v * 1e6;
+            // nearest integer, half away from zero, without libm's round (a
+            // software routine on baseline x86_64); a wrong pick fails the
+            // exactness check below and takes the general path
+            let n = (scaled + 0.5f64.copysign(scaled)) as i64;
+            if n as f64 / 1e6 == v {
+                // sign, at most 9 integer digits, point, 6 fractional digits
+                let mut d = [0u8; 17];
+                let mut i = 10;
+                let n = n.unsigned_abs();
+                let (mut int, frac) = (n / 1_000_000, (n % 1_000_000) as u32);
+                loop {
+                    i -= 1;
+                    d[i] = b'0' + (int % 10) as u8;
+                    int /= 10;
+                    if int == 0 {
+                        break;
+                    }
+                }
+                if v.is_sign_negative() {
+                    i -= 1;
+                    d[i] = b'-';
+                }
+                d[10] = b'.';
+                let end = if frac == 0 {
+                    d[11] = b'0';
+                    12
+                } else {
+                    // six digits as three pairs, then trailing zeros trimmed
+                    d[11..13].copy_from_slice(&PAIRS[(frac / 10_000) as usize]);
+                    d[13..15].copy_from_slice(&PAIRS[(frac / 100 % 100) as usize]);
+                    d[15..17].copy_from_slice(&PAIRS[(frac % 100) as usize]);
+                    let mut end = 17;
+                    while d[end - 1] == b'0' {
+                        end -= 1;
+                    }
+                    end
+                };
+                self.put(&d[i..end]);
+                return;
+            }
+        }
+        // not a short decimal (or not finite: serde_json's own choice, null)
+        let mut d = [0u8; 32];
+        let mut w = &mut d[..];
+        if serde_json::to_writer(&mut w, &v).is_ok() {
+            let len = 32 - w.len();
+            self.put(&d[..len]);
+        }
+    }
+
+    /// `key` then `v`, for a present number; nothing for `None`.
+    #[inline(always)]
+    pub(crate) fn field(&mut self, key: &[u8], v: Option<f64>) {
+        if let Some(v) = v {
+            self.put(key);
+            self.num(v);
+        }
+    }
+
+    /// `[a,b,c]`.
+    pub(crate) fn array3(&mut self, v: &[f64; 3]) {
+        self.byte(b'[');
+        self.num(v[0]);
+        self.byte(b',');
+        self.num(v[1]);
+        self.byte(b',');
+        self.num(v[2]);
+        self.byte(b']');
+    }
+
+    /// A decimal integer.
+    pub(crate) fn uint(&mut self, mut n: u64) {
+        let mut d = [0u8; 20];
+        let mut i = d.len();
+        loop {
+            i -= 1;
+            d[i] = b'0' + (n % 10) as u8;
+            n /= 10;
+            if n == 0 {
+                break;
+            }
+        }
+        self.put(&d[i..]);
+    }
+
+    /// `Timestamp`'s Display (ISO 8601, milliseconds) in quotes, without
+    /// the formatter machinery; years outside 0..=9999 take the general path.
+    pub(crate) fn time(&mut self, t: crate::time::Timestamp) {
+        let ms = crate::time::Timestamp((t.0 as f64 / 1000.0).round() as i64 * 1000);
+        let (y, mo, d, h, mi, s, us) = ms.to_civil();
+        if !(0..=9999).contains(&y) {
+            let text = format!("\"{t}\"");
+            self.put(text.as_bytes());
+            return;
+        }
+        let two = |v: u32| [b'0' + (v / 10) as u8, b'0' + (v % 10) as u8];
+        let y = y as u32;
+        let ms = us / 1000;
+        let (yh, yl, mo, d, h, mi, s) = (
+            two(y / 100),
+            two(y % 100),
+            two(mo),
+            two(d),
+            two(h),
+            two(mi),
+            two(s),
+        );
+        self.put(&[
+            b'"',
+            yh[0],
+            yh[1],
+            yl[0],
+            yl[1],
+            b'-',
+            mo[0],
+            mo[1],
+            b'-',
+            d[0],
+            d[1],
+            b'T',
+            h[0],
+            h[1],
+            b':',
+            mi[0],
+            mi[1],
+            b':',
+            s[0],
+            s[1],
+            b'.',
+            b'0' + (ms / 100) as u8,
+            b'0' + (ms / 10 % 10) as u8,
+            b'0' + (ms % 10) as u8,
+            b'Z',
+            b'"',
+        ]);
+    }
+}
 
 /// Appends `v` as serde_json would print it (shortest round-trip form).
 ///
@@ -21,40 +207,9 @@ use std::io::Write;
 /// to the same double and this is the shortest form. Anything else goes to
 /// serde_json's own formatter.
 pub fn write_f64(out: &mut Vec<u8>, v: f64) {
-    // serde_json switches to exponent notation below 1e-5
-    if v.is_finite() && v.abs() < 1e9 && (v == 0.0 || v.abs() >= 1e-5) {
-        let scaled = v * 1e6;
-        // nearest integer, half away from zero, without libm's round (a
-        // software routine on baseline x86_64); a wrong pick fails the
-        // exactness check below and takes the general path
-        let n = (scaled + 0.5f64.copysign(scaled)) as i64;
-        if n as f64 / 1e6 == v {
-            if v.is_sign_negative() {
-                out.push(b'-');
-            }
-            let n = n.unsigned_abs();
-            let (int, frac) = (n / 1_000_000, (n % 1_000_000) as u32);
-            write_u64(out, int);
-            out.push(b'.');
-            if frac == 0 {
-                out.push(b'0');
-                return;
-            }
-            // six digits as three pairs, then trailing zeros trimmed
-            let mut buf = [0u8; 6];
-            buf[0..2].copy_from_slice(&PAIRS[(frac / 10_000) as usize]);
-            buf[2..4].copy_from_slice(&PAIRS[(frac / 100 % 100) as usize]);
-            buf[4..6].copy_from_slice(&PAIRS[(frac % 100) as usize]);
-            let mut len = 6;
-            while buf[len - 1] == b'0' {
-                len -= 1;
-            }
-            out.extend_from_slice(&buf[..len]);
-            return;
-        }
-    }
-    // not a short decimal (or not finite: serde_json's own choice, null)
-    let _ = serde_json::to_writer(&mut *out, &v);
+    let mut t = Tail::new();
+    t.num(v);
+    t.flush(out);
 }
 
 /// "00" to "99".
@@ -68,56 +223,16 @@ const PAIRS: [[u8; 2]; 100] = {
     t
 };
 
-fn write_u64(out: &mut Vec<u8>, mut n: u64) {
-    let mut buf = [0u8; 20];
-    let mut i = buf.len();
-    loop {
-        i -= 1;
-        buf[i] = b'0' + (n % 10) as u8;
-        n /= 10;
-        if n == 0 {
-            break;
-        }
-    }
-    out.extend_from_slice(&buf[i..]);
-}
-
-/// `Timestamp`'s Display (ISO 8601, milliseconds) without the formatter
-/// machinery; years outside 0..=9999 take the general path.
+#[cfg(test)]
 fn write_time(out: &mut Vec<u8>, t: crate::time::Timestamp) {
-    let ms = crate::time::Timestamp((t.0 as f64 / 1000.0).round() as i64 * 1000);
-    let (y, mo, d, h, mi, s, us) = ms.to_civil();
-    if !(0..=9999).contains(&y) {
-        let _ = write!(out, "{t}");
-        return;
-    }
-    let two = |out: &mut Vec<u8>, v: u32| {
-        out.extend_from_slice(&[b'0' + (v / 10) as u8, b'0' + (v % 10) as u8])
-    };
-    let y = y as u32;
-    two(out, y / 100);
-    two(out, y % 100);
-    out.push(b'-');
-    two(out, mo);
-    out.push(b'-');
-    two(out, d);
-    out.push(b'T');
-    two(out, h);
-    out.push(b':');
-    two(out, mi);
-    out.push(b':');
-    two(out, s);
-    out.push(b'.');
-    let ms = us / 1000;
-    out.extend_from_slice(&[
-        b'0' + (ms / 100) as u8,
-        b'0' + (ms / 10 % 10) as u8,
-        b'0' + (ms % 10) as u8,
-    ]);
-    out.push(b'Z');
+    let mut b = Tail::new();
+    b.time(t);
+    // without the quotes
+    out.extend_from_slice(&b.b[1..b.n - 1]);
 }
 
-fn write_str(out: &mut Vec<u8>, s: &str) {
+/// A JSON string: as is when it needs no escape, else through serde_json.
+pub(crate) fn write_str(out: &mut Vec<u8>, s: &str) {
     if s.bytes()
         .all(|b| b >= 0x20 && b != b'"' && b != b'\\' && b < 0x7F)
     {
@@ -129,11 +244,19 @@ fn write_str(out: &mut Vec<u8>, s: &str) {
     }
 }
 
-/// `,"key":value` for a present number; nothing for `None`.
-fn field(out: &mut Vec<u8>, key: &[u8], v: Option<f64>) {
-    if let Some(v) = v {
-        out.extend_from_slice(key);
-        write_f64(out, v);
+/// A string known to need no escape (a `&'static str` of the core's own),
+/// into the tail; anything else is flushed and goes through [`write_str`].
+pub(crate) fn tail_str(t: &mut Tail, out: &mut Vec<u8>, s: &str) {
+    if s.len() <= 32
+        && s.bytes()
+            .all(|b| b >= 0x20 && b != b'"' && b != b'\\' && b < 0x7F)
+    {
+        t.byte(b'"');
+        t.put(s.as_bytes());
+        t.byte(b'"');
+    } else {
+        t.flush(out);
+        write_str(out, s);
     }
 }
 
@@ -166,34 +289,37 @@ pub fn write_att(a: &Att, out: &mut Vec<u8>) {
         gyro_z,
         temp,
     } = a;
-    out.extend_from_slice(b"{\"class\":");
-    write_str(out, class);
-    out.extend_from_slice(b",\"device\":");
+    out.reserve(512 + device.len());
+    let mut t = Tail::new();
+    t.put(b"{\"class\":");
+    tail_str(&mut t, out, class);
+    t.put(b",\"device\":");
+    t.flush(out);
     write_str(out, device);
-    out.extend_from_slice(b",\"time\":\"");
-    write_time(out, *time);
-    out.push(b'"');
-    field(out, b",\"heading\":", *heading);
-    out.extend_from_slice(b",\"mag_st\":");
-    write_str(out, mag_st);
-    field(out, b",\"mheading\":", *mheading);
-    field(out, b",\"pitch\":", *pitch);
-    field(out, b",\"roll\":", *roll);
-    field(out, b",\"rot\":", *rot);
-    field(out, b",\"dip\":", *dip);
-    field(out, b",\"mag_len\":", *mag_len);
-    field(out, b",\"mag_x\":", *mag_x);
-    field(out, b",\"mag_y\":", *mag_y);
-    field(out, b",\"mag_z\":", *mag_z);
-    field(out, b",\"acc_len\":", *acc_len);
-    field(out, b",\"acc_x\":", *acc_x);
-    field(out, b",\"acc_y\":", *acc_y);
-    field(out, b",\"acc_z\":", *acc_z);
-    field(out, b",\"gyro_x\":", *gyro_x);
-    field(out, b",\"gyro_y\":", *gyro_y);
-    field(out, b",\"gyro_z\":", *gyro_z);
-    field(out, b",\"temp\":", *temp);
-    out.push(b'}');
+    t.put(b",\"time\":");
+    t.time(*time);
+    t.field(b",\"heading\":", *heading);
+    t.put(b",\"mag_st\":");
+    tail_str(&mut t, out, mag_st);
+    t.field(b",\"mheading\":", *mheading);
+    t.field(b",\"pitch\":", *pitch);
+    t.field(b",\"roll\":", *roll);
+    t.field(b",\"rot\":", *rot);
+    t.field(b",\"dip\":", *dip);
+    t.field(b",\"mag_len\":", *mag_len);
+    t.field(b",\"mag_x\":", *mag_x);
+    t.field(b",\"mag_y\":", *mag_y);
+    t.field(b",\"mag_z\":", *mag_z);
+    t.field(b",\"acc_len\":", *acc_len);
+    t.field(b",\"acc_x\":", *acc_x);
+    t.field(b",\"acc_y\":", *acc_y);
+    t.field(b",\"acc_z\":", *acc_z);
+    t.field(b",\"gyro_x\":", *gyro_x);
+    t.field(b",\"gyro_y\":", *gyro_y);
+    t.field(b",\"gyro_z\":", *gyro_z);
+    t.field(b",\"temp\":", *temp);
+    t.byte(b'}');
+    t.flush(out);
 }
 
 #[cfg(test)]

@@ -5,6 +5,7 @@
 
 pub mod att;
 pub mod cal;
+pub mod cal_json;
 pub mod fast_json;
 pub mod status;
 pub mod version;
@@ -26,19 +27,10 @@ pub enum Record {
 impl Record {
     /// Appends the record and a newline to `out`.
     pub fn write_json(&self, out: &mut Vec<u8>) {
-        let r = match self {
-            Record::Att(a) => {
-                // the per-sample record: serde_json's bytes, written by hand
-                fast_json::write_att(a, out);
-                Ok(())
-            }
-            Record::Cal(c) => serde_json::to_writer(&mut *out, c),
-        };
-        // Serialising plain structs of numbers and strings into a Vec cannot
-        // fail; if it ever did, the line is dropped rather than sent broken.
-        if r.is_err() {
-            out.clear();
-            return;
+        // serde_json's bytes, written by hand (the tests compare them)
+        match self {
+            Record::Att(a) => fast_json::write_att(a, out),
+            Record::Cal(c) => cal_json::write_cal(c, out),
         }
         out.push(b'\n');
     }

@@ -1,0 +1,244 @@
+//! The `CAL` line written by hand, with the same fixed-buffer writer as
+//! `ATT`: byte for byte what serde_json writes for [`Cal`] (the tests
+//! compare the two on many random records). A field added to [`Cal`] or to
+//! [`CalCounters`] does not compile here until it is written.
+
+use super::cal::Cal;
+use super::fast_json::{tail_str, write_str, Tail};
+use crate::calib::disturbance::Disturbance;
+use crate::calib::CalCounters;
+
+/// Appends `c` as one JSON object (no newline), byte for byte what
+/// `serde_json::to_writer(out, c)` writes.
+pub fn write_cal(c: &Cal, out: &mut Vec<u8>) {
+    let Cal {
+        class,
+        device,
+        time,
+        estimator,
+        state,
+        mag_st,
+        stage,
+        counters,
+        scale_counts,
+        field_strength,
+        m,
+        h0,
+        coverage,
+        residual,
+        residual_pct,
+        heading_sigma_deg,
+        noise_counts,
+        change_deg,
+        disturbance,
+    } = c;
+    let CalCounters {
+        learned,
+        rejected_invalid,
+        rejected_magnitude,
+        rejected_duplicate,
+        rejected_disturbance,
+        unusable_fits,
+    } = counters;
+    out.reserve(1024 + device.len());
+    let mut t = Tail::new();
+    t.put(b"{\"class\":");
+    tail_str(&mut t, out, class);
+    t.put(b",\"device\":");
+    t.flush(out);
+    write_str(out, device);
+    t.put(b",\"time\":");
+    t.time(*time);
+    t.put(b",\"estimator\":");
+    tail_str(&mut t, out, estimator);
+    t.put(b",\"state\":");
+    tail_str(&mut t, out, state);
+    t.put(b",\"mag_st\":");
+    tail_str(&mut t, out, mag_st);
+    if let Some(s) = stage {
+        t.put(b",\"stage\":");
+        tail_str(&mut t, out, s);
+    }
+    // flattened into the record, in their declared order
+    for (key, n) in [
+        (&b",\"learned\":"[..], learned),
+        (b",\"rejected_invalid\":", rejected_invalid),
+        (b",\"rejected_magnitude\":", rejected_magnitude),
+        (b",\"rejected_duplicate\":", rejected_duplicate),
+        (b",\"rejected_disturbance\":", rejected_disturbance),
+        (b",\"unusable_fits\":", unusable_fits),
+    ] {
+        t.put(key);
+        t.uint(*n);
+    }
+    t.flush(out);
+    t.field(b",\"scale_counts\":", *scale_counts);
+    t.put(b",\"field_strength\":");
+    t.num(*field_strength);
+    if let Some(m) = m {
+        t.put(b",\"M\":[");
+        for (i, row) in m.iter().enumerate() {
+            if i > 0 {
+                t.put(b",");
+            }
+            t.array3(row);
+        }
+        t.put(b"]");
+    }
+    if let Some(h) = h0 {
+        t.put(b",\"H0\":");
+        t.array3(h);
+    }
+    t.flush(out);
+    t.put(b",\"coverage\":");
+    t.num(*coverage);
+    t.field(b",\"residual\":", *residual);
+    t.field(b",\"residual_pct\":", *residual_pct);
+    t.field(b",\"heading_sigma_deg\":", *heading_sigma_deg);
+    if let Some(n) = noise_counts {
+        t.put(b",\"noise_counts\":");
+        t.array3(n);
+    }
+    t.field(b",\"change_deg\":", *change_deg);
+    t.put(match disturbance {
+        Disturbance::None => b",\"disturbance\":\"none\"}",
+        Disturbance::Low => b",\"disturbance\":\"low\"}",
+        Disturbance::High => b",\"disturbance\":\"high\"}",
+    });
+    t.flush(out);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+    use crate::time::Timestamp;
+
+    fn random_cal(rng: &mut Rng, device: &str) -> Cal {
+        let mut pick = |n: u64| rng.next_u64() % n;
+        let (e, s, st, d) = (pick(2), pick(3), pick(4), pick(3));
+        let counters = CalCounters {
+            learned: rng.next_u64() >> (rng.next_u64() % 64),
+            rejected_invalid: rng.next_u64() % 1000,
+            rejected_magnitude: rng.next_u64() >> 40,
+            rejected_duplicate: rng.next_u64(),
+            rejected_disturbance: 0,
+            unusable_fits: rng.next_u64() % 3,
+        };
+        let mut num = |d: i32| {
+            let x = (rng.uniform() - 0.5) * 10f64.powi((rng.next_u64() % 10) as i32 - 4);
+            match rng.next_u64() % 10 {
+                0 => f64::NAN,
+                1 => 0.0,
+                2 => x, // unrounded
+                _ => crate::report::round(x, d),
+            }
+        };
+        let mut cal = Cal {
+            class: "CAL",
+            device: device.into(),
+            time: Timestamp(0),
+            estimator: ["als", "rls"][e as usize],
+            state: ["calibrating", "calibrated", "disturbed"][s as usize],
+            mag_st: ["C", "N", "L", "H"][st as usize],
+            stage: None,
+            counters,
+            scale_counts: Some(num(3)),
+            field_strength: num(1),
+            m: Some([0, 1, 2].map(|_| [num(7), num(6), num(9)])),
+            h0: Some([num(2), num(3), num(4)]),
+            coverage: num(3),
+            residual: Some(num(6)),
+            residual_pct: Some(num(4)),
+            heading_sigma_deg: Some(num(3)),
+            noise_counts: Some([num(2), num(2), num(2)]),
+            change_deg: Some(num(4)),
+            disturbance: [Disturbance::None, Disturbance::Low, Disturbance::High][d as usize],
+        };
+        cal.time = Timestamp((rng.next_u64() >> 12) as i64);
+        // each optional field absent now and then
+        let mut absent = || rng.next_u64() % 3 == 0;
+        if !absent() {
+            cal.stage = Some(["sphere", "diagonal", "full"][(pick_of(&cal) % 3) as usize]);
+        }
+        if absent() {
+            cal.scale_counts = None;
+        }
+        if absent() {
+            cal.m = None;
+        }
+        if absent() {
+            cal.h0 = None;
+        }
+        if absent() {
+            cal.residual = None;
+        }
+        if absent() {
+            cal.residual_pct = None;
+        }
+        if absent() {
+            cal.heading_sigma_deg = None;
+        }
+        if absent() {
+            cal.noise_counts = None;
+        }
+        if absent() {
+            cal.change_deg = None;
+        }
+        cal
+    }
+
+    fn pick_of(c: &Cal) -> u64 {
+        c.counters.learned ^ c.counters.rejected_duplicate
+    }
+
+    #[test]
+    fn cal_lines_are_byte_for_byte_serde_jsons() {
+        let mut rng = Rng::new(17);
+        for (i, dev) in ["/dev/imu0", "/tmp/a \"quoted\" \\ path", "ünï"]
+            .iter()
+            .cycle()
+            .take(30_000)
+            .enumerate()
+        {
+            let c = random_cal(&mut rng, dev);
+            let mut fast = Vec::new();
+            write_cal(&c, &mut fast);
+            let slow = serde_json::to_vec(&c).unwrap();
+            assert_eq!(
+                String::from_utf8(fast).unwrap(),
+                String::from_utf8(slow).unwrap(),
+                "record {i}"
+            );
+        }
+    }
+
+    #[test]
+    fn cal_of_a_live_calibrator_is_serde_jsons() {
+        use crate::calib::{Calibrator, CalibratorConfig};
+        let mut cal = Calibrator::new(CalibratorConfig::default());
+        let mut rng = Rng::new(3);
+        let mut with_m = 0;
+        for i in 0..3000 {
+            let (a, b) = (
+                rng.uniform() * std::f64::consts::TAU,
+                (rng.uniform() - 0.5) * 3.1,
+            );
+            let raw = nalgebra::Vector3::new(
+                300.0 * b.cos() * a.cos() + 40.0,
+                280.0 * b.cos() * a.sin() - 25.0,
+                310.0 * b.sin() + 10.0,
+            );
+            let t = Timestamp(i * 10_000);
+            cal.update(&raw, None, t);
+            if i % 250 == 0 {
+                let c = Cal::from_calibrator("/dev/imu0".into(), t, &cal);
+                let mut fast = Vec::new();
+                write_cal(&c, &mut fast);
+                assert_eq!(fast, serde_json::to_vec(&c).unwrap(), "sample {i}");
+                with_m += usize::from(c.m.is_some());
+            }
+        }
+        assert!(with_m > 0, "no calibration was reached");
+    }
+}
