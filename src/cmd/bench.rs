@@ -1,5 +1,6 @@
 //! `headingd bench accuracy`: the estimators against the simulator's truth,
 //! as one table (Markdown) and an SVG chart of the paper scenario.
+//! `headingd bench throughput`: what each stage of the core costs a sample.
 
 use headingd_core::attitude::Mode;
 use headingd_core::calib::EstimatorKind;
@@ -35,6 +36,16 @@ pub enum What {
         #[arg(long, value_name = "FILE")]
         output: PathBuf,
     },
+    /// CPU time per sample of each stage (decode, calibrate, attitude,
+    /// encode) and of the whole core, for every scenario and both estimators.
+    Throughput {
+        /// Rounds per stage; the least time is kept.
+        #[arg(long, default_value_t = 3)]
+        rounds: usize,
+        /// One scenario only.
+        #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(headingd_lab::sim::scenario::NAMES))]
+        scenario: Option<String>,
+    },
     /// Heading, pitch and roll of each attitude mode, driving and still.
     Attitude {
         /// Noise seeds per scenario.
@@ -48,6 +59,27 @@ pub enum What {
 
 pub fn run(a: Args) -> Result<(), String> {
     match a.what {
+        What::Throughput { rounds, scenario } => {
+            use headingd_lab::throughput;
+            let started = std::time::Instant::now();
+            let rows = match scenario {
+                None => throughput::run_all(rounds),
+                Some(name) => {
+                    let name = headingd_lab::sim::scenario::NAMES
+                        .iter()
+                        .copied()
+                        .find(|n| *n == name)
+                        .ok_or("unknown scenario")?;
+                    let sc = Scenario::by_name(name).ok_or("unknown scenario")?;
+                    [EstimatorKind::Als, EstimatorKind::Rls]
+                        .map(|e| throughput::measure(name, &sc, e, rounds))
+                        .to_vec()
+                }
+            };
+            print!("{}", throughput::markdown(&rows, rounds.max(1)));
+            eprintln!("bench throughput: {:.1} s", started.elapsed().as_secs_f64());
+            Ok(())
+        }
         What::FusionInput {
             scenario,
             seed,

@@ -11,3 +11,4 @@
 pub mod accuracy;
 pub mod eval;
 pub mod sim;
+pub mod throughput;
