@@ -6,6 +6,7 @@
 
 pub mod forms;
 pub mod locate;
+pub mod ranges;
 pub mod raw;
 pub mod validate;
 
@@ -60,7 +61,7 @@ pub struct NmeaOutput {
     pub encoder: headingd_core::nmea::EncoderConfig,
 }
 
-/// How the daemon watches the device and serves clients (issue #4).
+/// How the daemon watches the device and serves clients.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ServiceConfig {
     /// No sample for this long after the last one (or the open): `stale`.

@@ -143,7 +143,7 @@ fn start_saver(cfg: &Config, pipeline: &Pipeline) -> Option<Saver> {
 }
 
 struct Reader<'a> {
-    /// Saves the calibration periodically and at the end (issue #3).
+    /// Saves the calibration periodically and at the end.
     saver: Option<Saver>,
     /// Records the raw bytes, when `[capture]` is configured.
     capture: crate::capture::Recorder,
@@ -250,9 +250,13 @@ impl Reader<'_> {
             tracing::info!("core or state file settings changed; the calibration is saved and restored under the new ones");
             self.finish_saver();
             let mut p = Pipeline::new(new.core.clone());
-            super::restore_calibration(&new, &mut p);
+            let writable = super::restore_calibration(&new, &mut p);
             self.pipeline = p;
-            self.saver = start_saver(&new, &self.pipeline);
+            self.saver = if writable {
+                start_saver(&new, &self.pipeline)
+            } else {
+                None
+            };
         } else if new.save_interval != self.cfg.save_interval {
             self.finish_saver();
             self.saver = start_saver(&new, &self.pipeline);
