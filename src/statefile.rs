@@ -150,8 +150,10 @@ pub struct Saver {
     last: Option<Instant>,
     /// `learned` of the newest state on disk.
     saved_learned: Option<u64>,
-    /// `learned` of the state the writer has now, if any.
-    in_flight: Option<u64>,
+    /// `learned` of the state the writer has now, and whether it is trusted.
+    in_flight: Option<(u64, bool)>,
+    /// A trusted (mag_st "N") state is on disk.
+    saved_trusted: bool,
     /// When the last failed save was reported.
     failed_at: Option<Instant>,
     /// Saves that failed since the start.
@@ -184,6 +186,7 @@ impl Saver {
             last: None,
             saved_learned: None,
             in_flight: None,
+            saved_trusted: false,
             failed_at: None,
             failures: 0,
             tx: Some(tx),
@@ -192,23 +195,40 @@ impl Saver {
         })
     }
 
-    /// The first save waits a full interval; a restored state counts as saved.
+    /// A restored state counts as saved.
     pub fn mark_saved(&mut self, learned: u64) {
         self.saved_learned = Some(learned);
     }
 
+    /// Waits until the save in flight, if any, is finished (or `limit`
+    /// passed), and takes its outcome.
+    pub fn wait_for_writer(&mut self, limit: Duration) {
+        if self.in_flight.is_some() {
+            if let Ok(done) = self.done.recv_timeout(limit) {
+                self.finished(Instant::now(), done);
+            }
+        }
+    }
+
     /// What the writer finished since the last look.
     fn collect(&mut self, now: Instant) {
-        while let Ok((learned, r)) = self.done.try_recv() {
-            self.in_flight = None;
+        while let Ok(done) = self.done.try_recv() {
+            self.finished(now, done);
+        }
+    }
+
+    fn finished(&mut self, now: Instant, (learned, r): (u64, io::Result<()>)) {
+        {
+            let trusted = self.in_flight.take().is_some_and(|(_, t)| t);
             match r {
                 Ok(()) => {
                     if self.failed_at.take().is_some() {
                         tracing::info!(path = %self.path.display(), "calibration saved again after failures");
                     } else {
-                        tracing::debug!(path = %self.path.display(), "calibration saved");
+                        tracing::info!(path = %self.path.display(), "calibration saved");
                     }
                     self.saved_learned = Some(learned);
+                    self.saved_trusted |= trusted;
                 }
                 Err(e) => {
                     self.failures += 1;
@@ -219,12 +239,14 @@ impl Saver {
         }
     }
 
-    /// Saves if the interval has passed (or a failed save is due again)
-    /// and the calibration learned since the last save on disk.
+    /// Saves when the calibration learned since the last save on disk and
+    /// either it is `trusted` (mag_st "N") and no trusted state is on disk
+    /// yet, or the interval has passed (or a failed save is due again).
     pub fn maybe_save(
         &mut self,
         now: Instant,
         learned: u64,
+        trusted: bool,
         state: impl FnOnce() -> Option<CalState>,
     ) {
         self.collect(now);
@@ -233,7 +255,8 @@ impl Saver {
             Some(_) => self.interval.min(RETRY_AFTER),
             None => self.interval,
         };
-        if now.duration_since(last) < wait
+        let first_trusted = trusted && !self.saved_trusted && self.failed_at.is_none();
+        if (!first_trusted && now.duration_since(last) < wait)
             || self.saved_learned == Some(learned)
             || self.in_flight.is_some()
         {
@@ -246,7 +269,7 @@ impl Saver {
         if let Some(tx) = &self.tx {
             if tx.try_send((learned, bytes)).is_ok() {
                 self.last = Some(now);
-                self.in_flight = Some(learned);
+                self.in_flight = Some((learned, trusted));
             }
         }
     }
@@ -261,7 +284,11 @@ impl Saver {
         }
         self.collect(Instant::now());
         match state {
-            Some(st) if self.saved_learned != Some(learned) => save(&self.path, &st),
+            Some(st) if self.saved_learned != Some(learned) => {
+                save(&self.path, &st)?;
+                tracing::info!(path = %self.path.display(), "calibration saved");
+                Ok(())
+            }
             _ => Ok(()),
         }
     }
@@ -343,8 +370,8 @@ mod tests {
         let st = some_state();
         let t0 = Instant::now();
         let mut s = Saver::new(p.clone(), Duration::from_secs(60)).unwrap();
-        s.maybe_save(t0, 1, || Some(st.clone()));
-        s.maybe_save(t0 + Duration::from_secs(30), 2, || {
+        s.maybe_save(t0, 1, false, || Some(st.clone()));
+        s.maybe_save(t0 + Duration::from_secs(30), 2, false, || {
             panic!("too early to serialise")
         });
         s.finish(2, Some(st.clone())).unwrap();
@@ -355,6 +382,36 @@ mod tests {
         s.mark_saved(7);
         s.finish(7, Some(st)).unwrap();
         assert!(!p.exists());
+        let _ = fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn the_first_trusted_state_is_saved_at_once_later_changes_at_the_interval() {
+        let d = dir("trusted");
+        let p = d.join("cal.json");
+        let st = some_state();
+        let t0 = Instant::now();
+        let mut s = Saver::new(p.clone(), Duration::from_secs(300)).unwrap();
+        s.mark_saved(3);
+        s.maybe_save(t0, 4, false, || panic!("not trusted, too early"));
+        let mut saved = 0;
+        s.maybe_save(t0 + Duration::from_secs(1), 5, true, || {
+            saved += 1;
+            Some(st.clone())
+        });
+        assert_eq!(saved, 1, "saved as soon as trusted");
+        s.wait_for_writer(Duration::from_secs(30));
+        s.maybe_save(t0 + Duration::from_secs(2), 6, true, || {
+            panic!("trusted again: waits for the interval")
+        });
+        s.maybe_save(t0 + Duration::from_secs(302), 6, true, || {
+            saved += 1;
+            Some(st.clone())
+        });
+        assert_eq!(saved, 2, "a change after the interval");
+        // finish with nothing new writes nothing itself: the file is the writer's
+        s.finish(6, Some(st)).unwrap();
+        assert!(matches!(load(&p), Loaded::Ok(_)));
         let _ = fs::remove_dir_all(&d);
     }
 }

@@ -44,6 +44,24 @@ pub struct CoreConfig {
     pub declination_set: bool,
 }
 
+/// Why `ATT.heading` (true) is omitted when no declination is known; said
+/// in `CAL` and `STATUS` as `heading_note`.
+pub const NO_DECLINATION: &str = "heading (true) omitted: no declination known; set heading.declination_deg or [location] lat, lon (mheading is magnetic)";
+
+impl CoreConfig {
+    /// Whether a true heading can be given: a declination is configured or
+    /// the World Magnetic Model has a place to compute it at.
+    pub fn declination_known(&self) -> bool {
+        self.declination_set || self.location.is_some()
+    }
+
+    /// Why there is no true heading, when that is so for want of a
+    /// declination.
+    pub fn heading_note(&self) -> Option<&'static str> {
+        (!self.declination_known()).then_some(NO_DECLINATION)
+    }
+}
+
 impl Default for CoreConfig {
     fn default() -> CoreConfig {
         CoreConfig {
@@ -110,9 +128,10 @@ impl Pipeline {
             calibrator: Calibrator::new(cfg.calibrator.clone()),
             attitude: AttitudeEngine::new(&cfg.attitude),
             decoder: ModuleDecoder::new(cfg.protocol, cfg.scales),
-            declination: match cfg.location {
-                Some(at) if !cfg.declination_set => crate::geomag::Declination::model(at),
-                _ => crate::geomag::Declination::Fixed(cfg.declination_deg),
+            declination: match (cfg.declination_set, cfg.location) {
+                (true, _) => crate::geomag::Declination::Fixed(cfg.declination_deg),
+                (false, Some(at)) => crate::geomag::Declination::model(at),
+                (false, None) => crate::geomag::Declination::Unknown,
             },
             cfg,
             samples: Vec::new(),
@@ -159,7 +178,8 @@ impl Pipeline {
         self.samples = samples;
     }
 
-    /// One assembled sample through calibration and heading.
+    /// One assembled sample through calibration and heading: what `push`
+    /// does with each decoded sample, callable with samples from elsewhere.
     pub fn process(&mut self, s: &Sample, out: &mut Vec<Record>) {
         self.n_samples += 1;
         // NaN, infinite and absurd values go before anything uses them
@@ -186,6 +206,14 @@ impl Pipeline {
                 .mheading_deg
                 .and_then(|h| declination.map(|d| (h + d).rem_euclid(360.0)));
             att.set_angles(true_h, a.mheading_deg, a.pitch_deg, a.roll_deg, a.dip_deg);
+            if a.mheading_deg.is_some() && self.calibrator.determined() {
+                att.heading_unc_deg = self
+                    .calibrator
+                    .quality()
+                    .heading_sigma_deg
+                    .filter(|s| s.is_finite())
+                    .map(|s| crate::report::round(2.0 * s, 2));
+            }
             att.rot = t
                 .rot_dpm
                 .filter(|r| r.is_finite())
@@ -206,11 +234,9 @@ impl Pipeline {
         };
         if due {
             self.last_cal = Some((s.time, status));
-            out.push(Record::Cal(Box::new(Cal::from_calibrator(
-                self.cfg.device.clone(),
-                s.time,
-                &self.calibrator,
-            ))));
+            let mut cal = Cal::from_calibrator(self.cfg.device.clone(), s.time, &self.calibrator);
+            cal.heading_note = self.cfg.heading_note();
+            out.push(Record::Cal(Box::new(cal)));
         }
     }
 
@@ -266,6 +292,11 @@ impl Pipeline {
             self.attitude.set_gyro_bias_dps(&nalgebra::Vector3::from(b));
         }
         Ok(())
+    }
+
+    /// Uses a calibration known from elsewhere instead of learning one.
+    pub fn fix_calibration(&mut self, cal: crate::calib::Calibration) {
+        self.calibrator.fix(cal);
     }
 
     /// The calibrator, for its status, counters and state.

@@ -178,10 +178,7 @@ pub fn measure(name: &'static str, sc: &Scenario, estimator: EstimatorKind, roun
     let mut line = Vec::with_capacity(1024);
     Row {
         scenario: name,
-        estimator: match estimator {
-            EstimatorKind::Als => "als",
-            EstimatorKind::Rls => "rls",
-        },
+        estimator: estimator.name(),
         samples: p.samples.len(),
         decode_ns: best_of(rounds, || decode(&p.core, &p.bytes)) as f64 / n,
         calibrate_ns: best_of(rounds, || calibrate(&p.core, &p.samples)) as f64 / n,

@@ -28,9 +28,13 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>) {
         residual,
         residual_pct,
         heading_sigma_deg,
+        n_bound_deg,
+        model_misfit_pct,
+        determined,
         noise_counts,
         change_deg,
         disturbance,
+        heading_note,
     } = c;
     let CalCounters {
         learned,
@@ -95,16 +99,29 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>) {
     t.field(b",\"residual\":", *residual);
     t.field(b",\"residual_pct\":", *residual_pct);
     t.field(b",\"heading_sigma_deg\":", *heading_sigma_deg);
+    t.put(b",\"n_bound_deg\":");
+    t.num(*n_bound_deg);
+    t.field(b",\"model_misfit_pct\":", *model_misfit_pct);
+    t.put(if *determined {
+        b",\"determined\":true"
+    } else {
+        b",\"determined\":false"
+    });
     if let Some(n) = noise_counts {
         t.put(b",\"noise_counts\":");
         t.array3(n);
     }
     t.field(b",\"change_deg\":", *change_deg);
     t.put(match disturbance {
-        Disturbance::None => b",\"disturbance\":\"none\"}",
-        Disturbance::Low => b",\"disturbance\":\"low\"}",
-        Disturbance::High => b",\"disturbance\":\"high\"}",
+        Disturbance::None => b",\"disturbance\":\"none\"",
+        Disturbance::Low => b",\"disturbance\":\"low\"",
+        Disturbance::High => b",\"disturbance\":\"high\"",
     });
+    if let Some(note) = heading_note {
+        t.put(b",\"heading_note\":");
+        tail_str(&mut t, out, note);
+    }
+    t.put(b"}");
     t.flush(out);
 }
 
@@ -151,9 +168,13 @@ mod tests {
             residual: Some(num(6)),
             residual_pct: Some(num(4)),
             heading_sigma_deg: Some(num(3)),
+            n_bound_deg: num(2),
+            model_misfit_pct: Some(num(3)),
+            determined: pick_of_bool(e + s + st),
             noise_counts: Some([num(2), num(2), num(2)]),
             change_deg: Some(num(4)),
             disturbance: [Disturbance::None, Disturbance::Low, Disturbance::High][d as usize],
+            heading_note: None,
         };
         cal.time = Timestamp((rng.next_u64() >> 12) as i64);
         // each optional field absent now and then
@@ -185,7 +206,17 @@ mod tests {
         if absent() {
             cal.change_deg = None;
         }
+        if absent() {
+            cal.model_misfit_pct = None;
+        }
+        if !absent() {
+            cal.heading_note = Some("no declination: set heading.declination_deg or [location]");
+        }
         cal
+    }
+
+    fn pick_of_bool(n: u64) -> bool {
+        n % 2 == 0
     }
 
     fn pick_of(c: &Cal) -> u64 {

@@ -272,6 +272,7 @@ pub fn write_att(a: &Att, out: &mut Vec<u8>) {
         heading,
         mag_st,
         mheading,
+        heading_unc_deg,
         pitch,
         roll,
         rot,
@@ -302,6 +303,7 @@ pub fn write_att(a: &Att, out: &mut Vec<u8>) {
     t.put(b",\"mag_st\":");
     tail_str(&mut t, out, mag_st);
     t.field(b",\"mheading\":", *mheading);
+    t.field(b",\"heading_unc_deg\":", *heading_unc_deg);
     t.field(b",\"pitch\":", *pitch);
     t.field(b",\"roll\":", *roll);
     t.field(b",\"rot\":", *rot);
@@ -380,6 +382,7 @@ mod tests {
         };
         a.heading = f(3);
         a.mheading = f(3);
+        a.heading_unc_deg = f(2);
         a.pitch = f(3);
         a.roll = f(3);
         a.rot = f(1);
