@@ -12,3 +12,4 @@ pub mod accuracy;
 pub mod broad;
 pub mod eval;
 pub mod sim;
+pub mod throughput;
