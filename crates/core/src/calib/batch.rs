@@ -6,10 +6,12 @@ use super::ellipsoid::{Quadric, Xi};
 use super::rls::{regressor, Mat9};
 use nalgebra::Vector3;
 
+/// Batch least squares of the paper's equations (a reference for the recursion).
 #[derive(Clone, Debug)]
 pub struct BatchLs {
     ata: Mat9,
     atb: Xi,
+    /// Samples added.
     pub samples: u64,
 }
 
@@ -24,6 +26,7 @@ impl Default for BatchLs {
 }
 
 impl BatchLs {
+    /// Adds the normalised sample `h`.
     pub fn add(&mut self, h: &Vector3<f64>) {
         let (a, y) = regressor(h);
         self.ata += a * a.transpose();
@@ -45,6 +48,7 @@ impl BatchLs {
         lhs.cholesky().map(|c| c.solve(&rhs))
     }
 
+    /// The fitted quadric, if the normal equations can be solved.
     pub fn quadric(&self) -> Option<Quadric> {
         self.solve().map(|xi| Quadric::from_xi(&xi))
     }

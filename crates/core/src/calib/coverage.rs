@@ -6,6 +6,7 @@
 use nalgebra::Vector3;
 use std::collections::HashMap;
 
+/// Direction bins of the coverage figure.
 pub const BINS: usize = 24;
 
 /// The bin of a direction (need not be unit length); `None` for zero.
@@ -102,6 +103,7 @@ impl Coverage {
         hit.iter().filter(|&&h| h).count() as f64 / BINS as f64
     }
 
+    /// Cells of raw space holding a remembered point.
     pub fn points(&self) -> usize {
         self.cells.len()
     }
@@ -117,6 +119,7 @@ impl Coverage {
         rows
     }
 
+    /// The coverage of saved rows (what [`Coverage::to_rows`] gave).
     pub fn from_rows(rows: &[[f64; 4]]) -> Coverage {
         let mut c = Coverage::default();
         for r in rows {

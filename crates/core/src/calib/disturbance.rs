@@ -6,9 +6,11 @@
 //! while undisturbed. The detector only runs once the calibration is trusted:
 //! before that the magnitude of the calibrated field says nothing.
 
+/// The field against what was learned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Disturbance {
+    /// As learned.
     None,
     /// Field weaker than learned (or dip off with a weaker field).
     Low,
@@ -16,6 +18,7 @@ pub enum Disturbance {
     High,
 }
 
+/// Margins of the disturbance test.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DisturbanceConfig {
     /// Magnitude margin, % of the field.
@@ -41,10 +44,12 @@ const DIP_WEIGHT: f64 = 0.01;
 /// Undisturbed samples before the dip test starts.
 const DIP_MIN_SAMPLES: u32 = 50;
 
+/// The disturbance test: the field's magnitude and dip against the learned (or configured) ones, with a hold before it clears.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Detector {
     state: Option<Disturbance>,
     calm: u32,
+    /// The reference dip, degrees, learned from undisturbed samples or configured.
     pub dip_ref_deg: Option<f64>,
     dip_n: u32,
 }
@@ -119,6 +124,7 @@ impl Detector {
         }
     }
 
+    /// The current judgement.
     pub fn state(&self) -> Disturbance {
         self.state.unwrap_or(Disturbance::None)
     }

@@ -19,6 +19,7 @@ pub type Xi = nalgebra::SVector<f64, 9>;
 /// Why a parameter vector is not a usable calibration.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Invalid {
+    /// A parameter is NaN or infinite.
     NotFinite,
     /// `E` is not positive definite: the quadric is not an ellipsoid.
     NotEllipsoid,
@@ -29,8 +30,11 @@ pub enum Invalid {
 /// A general quadric `hᵀ A h + 2 bᵀ h + c = 0` with `A` symmetric.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Quadric {
+    /// The quadratic part, symmetric.
     pub a: Matrix3<f64>,
+    /// The linear part.
     pub b: Vector3<f64>,
+    /// The constant.
     pub c: f64,
 }
 

@@ -39,6 +39,7 @@ use noise::NoiseEstimator;
 use rls::{PaperRls, RlsSettings};
 use std::collections::VecDeque;
 
+/// Which estimator learns the calibration.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum EstimatorKind {
@@ -52,6 +53,7 @@ pub enum EstimatorKind {
 }
 
 impl EstimatorKind {
+    /// The name in the configuration and the state file.
     pub fn name(self) -> &'static str {
         match self {
             EstimatorKind::Rls => "rls",
@@ -71,8 +73,11 @@ pub struct CalibratorConfig {
     pub expected_dip_deg: Option<f64>,
     /// Counts divided out before fitting; `None` = the first sample's magnitude.
     pub scale_counts: Option<f64>,
+    /// Which estimator learns the calibration.
     pub estimator: EstimatorKind,
+    /// The paper's recursion's settings.
     pub rls: RlsSettings,
+    /// The staged least squares' settings.
     pub als: AlsSettings,
     /// Magnetometer noise σ per axis, counts; `None` = estimated online.
     pub noise_counts: Option<f64>,
@@ -86,6 +91,7 @@ pub struct CalibratorConfig {
     /// `als`: once calibrated, samples whose field is off by more than this
     /// (% of the field) are not learned from.
     pub gate_pct: f64,
+    /// When the field counts as disturbed.
     pub disturbance: DisturbanceConfig,
     /// `rls`: fraction of direction bins that must have been seen for "N".
     pub min_coverage: f64,
@@ -133,6 +139,7 @@ pub enum MagStatus {
 }
 
 impl MagStatus {
+    /// The status letter on the wire (`mag_st`).
     pub fn letter(self) -> &'static str {
         match self {
             MagStatus::Calibrating => "C",
@@ -163,9 +170,13 @@ pub struct CalCounters {
 /// The figures behind the state, for the CAL record.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Quality {
+    /// Share of field directions seen, 0 to 1.
     pub coverage: f64,
+    /// RMS misfit of the recent field to the fitted sphere, % of the field.
     pub residual_pct: Option<f64>,
+    /// How far the last update turned the calibration's directions, degrees.
     pub change_deg: Option<f64>,
+    /// The model stage in use (`als`).
     pub stage: Option<Stage>,
     /// Predicted heading error from the calibration, 1σ, degrees.
     pub heading_sigma_deg: Option<f64>,
@@ -173,6 +184,7 @@ pub struct Quality {
     pub model_misfit: Option<f64>,
     /// Noise σ per axis in use, counts.
     pub noise_counts: Option<[f64; 3]>,
+    /// The disturbance test's judgement.
     pub disturbance: Disturbance,
 }
 
@@ -185,6 +197,7 @@ enum Engine {
     Fixed,
 }
 
+/// The online magnetometer calibrator: gates the samples, learns from them, judges the result and serves the calibration in use.
 #[derive(Clone, Debug)]
 pub struct Calibrator {
     cfg: CalibratorConfig,
@@ -238,6 +251,7 @@ const MISFIT_WEIGHT: f64 = 0.01;
 const SLOW_FRACTION: f64 = 0.01;
 
 impl Calibrator {
+    /// A calibrator with nothing learned (or the configured prior in use).
     pub fn new(cfg: CalibratorConfig) -> Calibrator {
         let expected_dip = cfg.expected_dip_deg;
         let engine = match cfg.estimator {
@@ -286,10 +300,12 @@ impl Calibrator {
         self.status = MagStatus::Normal;
     }
 
+    /// The estimator configured.
     pub fn estimator(&self) -> EstimatorKind {
         self.cfg.estimator
     }
 
+    /// Its name.
     pub fn estimator_name(&self) -> &'static str {
         self.cfg.estimator.name()
     }
@@ -496,6 +512,7 @@ impl Calibrator {
         };
     }
 
+    /// The calibration in use, if any.
     pub fn current(&self) -> Option<&Calibration> {
         self.current.as_ref()
     }
@@ -531,22 +548,27 @@ impl Calibrator {
         d
     }
 
+    /// The calibration status.
     pub fn status(&self) -> MagStatus {
         self.status
     }
 
+    /// What happened to the samples so far.
     pub fn counters(&self) -> CalCounters {
         self.counters
     }
 
+    /// The counts divided out before fitting, once known.
     pub fn scale_counts(&self) -> Option<f64> {
         self.scale
     }
 
+    /// The local field strength in output units.
     pub fn field_strength(&self) -> f64 {
         self.cfg.field_strength
     }
 
+    /// The figures behind the status, for the CAL record.
     pub fn quality(&self) -> Quality {
         Quality {
             coverage: self.coverage_fraction,

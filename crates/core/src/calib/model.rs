@@ -7,6 +7,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+/// A magnetometer calibration: `field = M (raw - H0)`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Calibration {
     /// Output units per raw count; symmetric positive definite.
@@ -24,6 +25,7 @@ impl Calibration {
         }
     }
 
+    /// The calibrated field of a raw reading.
     pub fn apply(&self, raw: &Vector3<f64>) -> Vector3<f64> {
         self.m * (raw - self.h0)
     }
@@ -42,6 +44,7 @@ impl Calibration {
             .fold(0.0, f64::max)
     }
 
+    /// Whether every number is finite.
     pub fn is_finite(&self) -> bool {
         self.m.iter().chain(self.h0.iter()).all(|v| v.is_finite())
     }

@@ -15,6 +15,7 @@ const WINDOW: f64 = 300.0;
 /// Samples before the estimate is offered.
 pub const MIN_SAMPLES: u64 = 30;
 
+/// The magnetometer's noise per axis, from differences of consecutive samples (so slow motion does not count as noise).
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NoiseEstimator {
     /// The last samples, newest first.
@@ -53,6 +54,7 @@ impl NoiseEstimator {
         (self.n >= MIN_SAMPLES).then_some(self.var)
     }
 
+    /// Samples seen.
     pub fn samples(&self) -> u64 {
         self.n
     }

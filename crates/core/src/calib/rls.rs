@@ -16,6 +16,7 @@
 use super::ellipsoid::{Quadric, Xi};
 use nalgebra::{SMatrix, Vector3};
 
+/// A 9×9 matrix (the recursion's covariance).
 pub type Mat9 = SMatrix<f64, 9, 9>;
 
 /// Settings of the recursion.
@@ -61,15 +62,21 @@ pub fn unit_sphere() -> Xi {
     Xi::from_column_slice(&[1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0])
 }
 
+/// The paper's recursive least squares (equation 6) with forgetting.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PaperRls {
+    /// Its settings.
     pub settings: RlsSettings,
+    /// The quadric's parameters.
     pub xi: Xi,
+    /// Their covariance.
     pub p: Mat9,
+    /// Samples learned.
     pub samples: u64,
 }
 
 impl PaperRls {
+    /// A recursion started from the unit sphere.
     pub fn new(settings: RlsSettings) -> PaperRls {
         PaperRls {
             settings,
@@ -93,6 +100,7 @@ impl PaperRls {
         self.samples += 1;
     }
 
+    /// The quadric of the current parameters.
     pub fn quadric(&self) -> Quadric {
         Quadric::from_xi(&self.xi)
     }

@@ -15,29 +15,42 @@ use serde::{Deserialize, Serialize};
 /// Bumped whenever the meaning of a field changes.
 pub const FORMAT: u32 = 1;
 
+/// Everything the calibrator learned, as saved in the state file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CalState {
+    /// The file format's version ([`FORMAT`]).
     pub format: u32,
+    /// The estimator that learned it.
     pub estimator: EstimatorKind,
     /// The device it was learned on.
     pub device: String,
     /// Sample time of the last update, ISO 8601.
     pub saved: String,
+    /// The counts divided out before fitting.
     pub scale_counts: f64,
+    /// The local field strength in output units.
     pub field_strength: f64,
+    /// What happened to the samples.
     pub counters: CalCounters,
+    /// The calibration in use, if any.
     pub calibration: Option<SavedCalibration>,
+    /// The model stage in use (`als`).
     pub stage: Option<Stage>,
+    /// The predicted heading error from the calibration, 1σ, degrees.
     pub sigma_deg: Option<f64>,
     /// RMS relative misfit of the fit in use (absent in older files).
     #[serde(default)]
     pub misfit: Option<f64>,
+    /// Whether the calibration was trusted ("N") when saved.
     pub trusted: bool,
+    /// The estimator's own state.
     pub engine: EngineState,
     /// Remembered raw points `[x, y, z, count]`, normalised.
     pub cells: Vec<[f64; 4]>,
+    /// The noise estimate.
     pub noise: NoiseEstimator,
+    /// The disturbance test's state.
     pub detector: Detector,
     /// The attitude filter's gyro bias, °/s (absent in files from before it).
     #[serde(default)]
@@ -48,6 +61,7 @@ pub struct CalState {
     pub mounting: Option<[[f64; 3]; 3]>,
 }
 
+/// A calibration as saved: plain arrays.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SavedCalibration {
@@ -58,6 +72,7 @@ pub struct SavedCalibration {
 }
 
 impl SavedCalibration {
+    /// The saved form of `c`.
     pub fn of(c: &Calibration) -> SavedCalibration {
         SavedCalibration {
             m: [0, 1, 2].map(|r| [0, 1, 2].map(|k| c.m[(r, k)])),
@@ -65,6 +80,7 @@ impl SavedCalibration {
         }
     }
 
+    /// The calibration this holds.
     pub fn to_calibration(&self) -> Calibration {
         Calibration {
             m: Matrix3::from_fn(|r, k| self.m[r][k]),
@@ -78,19 +94,25 @@ impl SavedCalibration {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum EngineState {
+    /// The paper's recursion.
     Rls {
+        /// Its settings.
         settings: RlsSettings,
+        /// The quadric's nine parameters.
         xi: Vec<f64>,
         /// Row-major 9×9.
         p: Vec<f64>,
+        /// Samples learned.
         samples: u64,
     },
+    /// The staged least squares (its sums and fits).
     Als(StagedAls),
     /// `fixed`: nothing learned.
     Fixed,
 }
 
 impl EngineState {
+    /// The saved form of the recursion `r`.
     pub fn of_rls(r: &PaperRls) -> EngineState {
         EngineState::Rls {
             settings: r.settings,

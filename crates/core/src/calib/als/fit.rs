@@ -71,8 +71,10 @@ pub fn free(stage: Stage) -> &'static [usize] {
     }
 }
 
+/// One stage's solve: the parameters and how well the data determine them.
 #[derive(Clone, Debug)]
 pub struct Fit {
+    /// The fitted parameters (the free ones of the stage; the rest at the sphere's values).
     pub u: U,
     /// Posterior covariance of the free parameters (in `free` order).
     pub cov: DMatrix<f64>,

@@ -21,6 +21,7 @@ use nalgebra::Vector3;
 use params::{quadric, Stage, U};
 use predict::Predictors;
 
+/// Settings of the staged adjusted least squares.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AlsSettings {
     /// Weight kept per new sample, (0, 1]; 1 = no forgetting.
@@ -29,6 +30,7 @@ pub struct AlsSettings {
     pub duplicate_cap: u32,
     /// Heading error (radians) per unit of relative model misfit.
     pub model_gain: f64,
+    /// What is assumed before the data say otherwise.
     pub prior: Prior,
 }
 
@@ -46,7 +48,9 @@ impl Default for AlsSettings {
 /// The result of one solve.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Solution {
+    /// The stage (model) the calibration comes from.
     pub stage: Stage,
+    /// The calibration of that stage.
     pub calibration: Calibration,
     /// Predicted heading error from the calibration alone, degrees (1σ):
     /// the posterior's spread and the stage's misfit combined.
@@ -55,9 +59,12 @@ pub struct Solution {
     pub misfit: f64,
 }
 
+/// Staged adjusted least squares: running moment sums of the learned samples, a fit per stage, and the stage that best predicts samples it has not seen.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StagedAls {
+    /// Its settings.
     pub settings: AlsSettings,
+    /// The running sums of the learned samples.
     pub moments: Moments,
     /// `cᵀAc - d` of the last fit (scales the residual's noise).
     pub denom: f64,
@@ -68,6 +75,7 @@ pub struct StagedAls {
 }
 
 impl StagedAls {
+    /// An estimator with nothing learned.
     pub fn new(settings: AlsSettings) -> StagedAls {
         StagedAls {
             settings,
@@ -84,6 +92,7 @@ impl StagedAls {
         self.predictors.observe(raw, field);
     }
 
+    /// Adds the normalised sample `h` to the sums.
     pub fn learn(&mut self, h: &Vector3<f64>) {
         self.moments.add(h, self.settings.forgetting);
     }

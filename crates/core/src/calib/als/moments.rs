@@ -32,6 +32,7 @@ pub const REGRESSOR: [([usize; 3], f64); 10] = [
     ([0, 0, 0], 1.0),
 ];
 
+/// Weighted sums of every monomial of degree four or less of the learned samples: all the adjusted least squares needs.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Moments {
     /// `s[a][b][c] = Σ w xᵃ yᵇ zᶜ` for `a + b + c ≤ 4` (others stay 0).
@@ -116,6 +117,7 @@ impl Moments {
         psi
     }
 
+    /// Whether every sum is finite.
     pub fn is_finite(&self) -> bool {
         self.weight.is_finite() && self.s.iter().flatten().flatten().all(|v| v.is_finite())
     }

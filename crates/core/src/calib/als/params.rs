@@ -17,19 +17,25 @@ use crate::calib::ellipsoid::Quadric;
 use crate::calib::Calibration;
 use nalgebra::{Matrix3, SVector, Vector3};
 
+/// The nine parameters of a quadric in the trace-3 normalisation.
 pub type U = SVector<f64, 9>;
 
+/// How much of the model is fitted.
 #[derive(
     Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize,
 )]
 #[serde(rename_all = "lowercase")]
 pub enum Stage {
+    /// Offset and one scale: hard iron only.
     Sphere,
+    /// Offset and a scale per axis.
     Diagonal,
+    /// Offset and a full symmetric soft iron.
     Full,
 }
 
 impl Stage {
+    /// Every stage, simplest first.
     pub const ALL: [Stage; 3] = [Stage::Sphere, Stage::Diagonal, Stage::Full];
 
     /// Parameters of the model, the scale included (4 / 7 / 10).
@@ -41,6 +47,7 @@ impl Stage {
         }
     }
 
+    /// The name on the wire and in the state file.
     pub fn name(self) -> &'static str {
         match self {
             Stage::Sphere => "sphere",

@@ -17,6 +17,7 @@ pub const MIN_PREDICTIONS: u32 = 20;
 /// A stage replaces the current one only if it predicts this much better.
 const HYSTERESIS: f64 = 0.8;
 
+/// How well one stage's calibration predicts samples it was not fitted to: the running mean squared misfit of their magnitudes.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Predictor {
     cal: Option<Calibration>,
