@@ -56,6 +56,12 @@ pub enum What {
         /// Write the drive's (seed 1) heading-error-vs-time chart here.
         #[arg(long, value_name = "FILE")]
         svg: Option<PathBuf>,
+        /// The simulated gyro this many samples late (negative: early).
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+        gyro_delay_samples: f64,
+        /// Time stamp jitter of the simulated module, σ in milliseconds.
+        #[arg(long, default_value_t = 0.0)]
+        jitter_ms: f64,
     },
 }
 
@@ -105,9 +111,18 @@ pub fn run(a: Args) -> Result<(), String> {
             );
             Ok(())
         }
-        What::Attitude { seeds, svg } => {
+        What::Attitude {
+            seeds,
+            svg,
+            gyro_delay_samples,
+            jitter_ms,
+        } => {
             let started = std::time::Instant::now();
-            let rows = headingd_lab::accuracy::attitude::run_all(seeds.max(1));
+            let rows = headingd_lab::accuracy::attitude::run_all_timed(
+                seeds.max(1),
+                gyro_delay_samples,
+                jitter_ms / 1000.0,
+            );
             print!(
                 "{}",
                 headingd_lab::accuracy::attitude::markdown(&rows, seeds.max(1))

@@ -67,8 +67,20 @@ fn stats(errs: &[Option<f64>], t: &[(f64, Option<f64>)], from_s: f64) -> ErrorSt
 }
 
 pub fn run_all(seeds: u64) -> Vec<AttRow> {
+    run_all_timed(seeds, 0.0, 0.0)
+}
+
+/// [`run_all`] with the gyro `delay_samples` late (negative: early) and
+/// time stamps jittered by `jitter_s` (σ) in every scenario, the
+/// calibrating run before the drives included.
+pub fn run_all_timed(seeds: u64, delay_samples: f64, jitter_s: f64) -> Vec<AttRow> {
     let mut rows = Vec::new();
     for c in cases() {
+        let c = AttCase {
+            scenario: c.scenario.with_timing(delay_samples, jitter_s),
+            before: c.before.map(|b| b.with_timing(delay_samples, jitter_s)),
+            ..c
+        };
         for mode in [Mode::Tilt, Mode::Ahrs, Mode::Vqf] {
             let mut row = AttRow {
                 case: c.label.to_string(),
@@ -123,4 +135,23 @@ pub fn markdown(rows: &[AttRow], seeds: u64) -> String {
         "\nDegrees against the simulator's truth; RMS medians over {seeds} seeds, max over all seeds. The drives start from the calibration an `aniso` run left (the daemon's own, not the true one)."
     );
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vqf_holds_the_tumble_with_the_gyro_half_a_sample_late_at_10_hz() {
+        let sc = Scenario::tumble().with_timing(0.5, 0.0);
+        assert_eq!(sc.rate_hz, 10.0);
+        let o = run_scenario(&sc, 1, EstimatorKind::Als, Mode::Vqf, None);
+        let heading: Vec<Option<f64>> = o.track.iter().map(|p| p.1).collect();
+        let h = stats(&heading, &o.track, 40.0);
+        let p = stats(&o.pitch_err, &o.track, 40.0);
+        let r = stats(&o.roll_err, &o.track, 40.0);
+        // measured 0.04° / 0.01° / 0.02° RMS; tilt alone: 0.26° / 0.01° / 0.01°
+        assert!(h.rms < 0.2 && h.max < 1.0, "heading {h:?}");
+        assert!(p.rms < 0.1 && r.rms < 0.1, "pitch {p:?} roll {r:?}");
+    }
 }

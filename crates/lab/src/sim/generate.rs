@@ -61,12 +61,16 @@ pub fn generate(sc: &Scenario, seed: u64) -> Vec<SimSample> {
                 + vibration
                 + bump
                 + noise3(&mut rng, sc.accel_noise_g);
-            let gyro_dps = sc.motion.body_rate_dps(t_s)
+            let gyro_dps = sc.motion.body_rate_dps((t_s - sc.gyro_delay_s).max(0.0))
                 + sc.gyro_bias_dps
                 + noise3(&mut rng, sc.gyro_noise_dps);
             SimSample {
                 t_s,
-                time: sc.start.add_secs(t_s),
+                time: sc.start.add_secs(if sc.time_jitter_s > 0.0 {
+                    t_s + sc.time_jitter_s * noise3(&mut rng, 1.0).x
+                } else {
+                    t_s
+                }),
                 accel_g,
                 gyro_dps,
                 mag_counts: [counts.x, counts.y, counts.z],

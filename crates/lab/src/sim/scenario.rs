@@ -41,6 +41,12 @@ pub struct Scenario {
     /// A magnetic disturbance: from `start_s` to `end_s` the field is
     /// multiplied by `factor` (a truck alongside, a steel bridge).
     pub disturbance: Option<FieldDisturbance>,
+    /// The gyro reports the rate this long ago, s (a module's filter delay;
+    /// half a sample is about the mean rate over the preceding period).
+    /// Negative: early.
+    pub gyro_delay_s: f64,
+    /// Time stamp jitter, σ of a Gaussian added to each sample's time, s.
+    pub time_jitter_s: f64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -82,6 +88,8 @@ impl Scenario {
             start: Timestamp::from_civil(2026, 1, 1, 0, 0, 0, 0).unwrap_or_default(),
             send_time: true,
             disturbance: None,
+            gyro_delay_s: 0.0,
+            time_jitter_s: 0.0,
         }
     }
 
@@ -164,6 +172,16 @@ impl Scenario {
             h0: Vector3::new(-150.0, 80.0, 210.0),
             motion: Motion::Tumble,
             ..Scenario::paper()
+        }
+    }
+
+    /// The same scenario with the gyro `samples` late (negative: early)
+    /// and time stamps jittered by `jitter_s` (σ).
+    pub fn with_timing(self, samples: f64, jitter_s: f64) -> Scenario {
+        Scenario {
+            gyro_delay_s: samples / self.rate_hz,
+            time_jitter_s: jitter_s,
+            ..self
         }
     }
 
