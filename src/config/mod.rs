@@ -6,6 +6,8 @@
 
 pub mod forms;
 pub mod locate;
+pub mod outputs;
+pub mod ranges;
 pub mod raw;
 pub mod validate;
 
@@ -49,6 +51,8 @@ pub struct Config {
     /// WitMotion registers to write after each open (empty = write nothing).
     pub witmotion_setup: headingd_core::protocol::witmotion::command::Setup,
     pub service: ServiceConfig,
+    /// gpsd over TCP, and the other network outputs.
+    pub outputs: outputs::NetOutputs,
 }
 
 /// What `[output] nmea_tcp` and its companions configure.
@@ -60,7 +64,7 @@ pub struct NmeaOutput {
     pub encoder: headingd_core::nmea::EncoderConfig,
 }
 
-/// How the daemon watches the device and serves clients (issue #4).
+/// How the daemon watches the device and serves clients.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ServiceConfig {
     /// No sample for this long after the last one (or the open): `stale`.
@@ -71,6 +75,9 @@ pub struct ServiceConfig {
     pub client_buffer_bytes: usize,
     /// Group id given to the socket file; `None` = the daemon's own.
     pub socket_gid: Option<u32>,
+    /// `output.batch_ms`: lines gathered this long go out together; zero =
+    /// each serial read's lines at once.
+    pub batch: std::time::Duration,
 }
 
 impl ServiceConfig {
@@ -81,6 +88,7 @@ impl ServiceConfig {
             max_clients: 64,
             client_buffer_bytes: 65536,
             socket_gid: None,
+            batch: std::time::Duration::ZERO,
         }
     }
 }

@@ -9,7 +9,7 @@ use headingd_core::attitude::AttitudeConfig;
 use headingd_core::calib::als::AlsSettings;
 use headingd_core::calib::disturbance::DisturbanceConfig;
 use headingd_core::calib::rls::RlsSettings;
-use headingd_core::calib::CalibratorConfig;
+use headingd_core::calib::{Calibration, CalibratorConfig, EstimatorKind};
 use headingd_core::pipeline::CoreConfig;
 use headingd_core::protocol::witmotion::Scales;
 use headingd_core::protocol::{Protocol, ProtocolSetting};
@@ -23,14 +23,10 @@ impl Problems {
             self.0.push(format!("{key}: must be {want} (got {got})"));
         }
     }
-
-    fn positive(&mut self, key: &str, v: f64) {
-        self.check(v.is_finite() && v > 0.0, key, "a finite number > 0", v);
-    }
 }
 
 pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
-    let mut p = Problems(Vec::new());
+    let mut p = Problems(super::ranges::problems(raw));
     let d = &raw.device;
     p.check(
         !d.path.as_os_str().is_empty(),
@@ -42,12 +38,6 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         RawBaud::Rate(b) => b,
         RawBaud::Auto => crate::config::BAUD_CANDIDATES[0],
     };
-    p.check(
-        (50..=4_000_000).contains(&baud),
-        "device.baud",
-        "between 50 and 4000000, or \"auto\"",
-        baud,
-    );
     let mounting = match &d.mounting {
         RawMounting::Named(n) => headingd_core::mounting::Mounting::from_named(n),
         RawMounting::Matrix(rows) if rows.len() == 3 && rows.iter().all(|r| r.len() == 3) => {
@@ -66,70 +56,12 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         ProtocolName::Hipnuc => ProtocolSetting::Fixed(Protocol::Hipnuc),
         ProtocolName::Auto => ProtocolSetting::Auto,
     };
-    p.check(
-        d.rate_hz.is_finite() && d.rate_hz > 0.0 && d.rate_hz <= 1000.0,
-        "device.rate_hz",
-        "in (0, 1000]",
-        d.rate_hz,
-    );
-    p.positive("device.accel_range_g", d.accel_range_g);
-    let at = &raw.attitude;
-    p.positive("attitude.accel_noise_g", at.accel_noise_g);
-    p.check(
-        at.tau_acc_s.is_finite() && (0.1..=100.0).contains(&at.tau_acc_s),
-        "attitude.tau_acc_s",
-        "between 0.1 and 100",
-        at.tau_acc_s,
-    );
-    p.check(
-        at.tau_mag_s.is_finite() && (0.1..=1000.0).contains(&at.tau_mag_s),
-        "attitude.tau_mag_s",
-        "between 0.1 and 1000",
-        at.tau_mag_s,
-    );
-    p.check(
-        at.gyro_timing.is_finite() && (-2.0..=1.5).contains(&at.gyro_timing),
-        "attitude.gyro_timing",
-        "between -2 and 1.5 (samples)",
-        at.gyro_timing,
-    );
-    p.positive("device.gyro_range_dps", d.gyro_range_dps);
-    p.check(
-        d.stale_margin_s.is_finite() && (0.0..=60.0).contains(&d.stale_margin_s),
-        "device.stale_margin_s",
-        "between 0 and 60",
-        d.stale_margin_s,
-    );
     let o = &raw.output;
     p.check(
         !o.socket.as_os_str().is_empty(),
         "output.socket",
         "a path",
         "\"\"",
-    );
-    p.check(
-        (16..=1 << 20).contains(&o.client_queue),
-        "output.client_queue",
-        "between 16 and 1048576",
-        o.client_queue,
-    );
-    p.check(
-        o.client_timeout_s.is_finite() && (0.1..=3600.0).contains(&o.client_timeout_s),
-        "output.client_timeout_s",
-        "between 0.1 and 3600",
-        o.client_timeout_s,
-    );
-    p.check(
-        (1..=4096).contains(&o.max_clients),
-        "output.max_clients",
-        "between 1 and 4096",
-        o.max_clients,
-    );
-    p.check(
-        (4096..=16 << 20).contains(&o.client_buffer_bytes),
-        "output.client_buffer_bytes",
-        "between 4096 and 16777216",
-        o.client_buffer_bytes,
     );
     let socket_gid = match &o.socket_group {
         None => None,
@@ -148,22 +80,9 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             None
         }
     });
-    p.check(
-        o.nmea_rate_hz.is_finite() && o.nmea_rate_hz > 0.0 && o.nmea_rate_hz <= 100.0,
-        "output.nmea_rate_hz",
-        "in (0, 100]",
-        o.nmea_rate_hz,
-    );
     let h = &raw.heading;
-    if let Some(dec) = h.declination_deg {
-        p.check(
-            dec.is_finite() && dec.abs() <= 180.0,
-            "heading.declination_deg",
-            "within ±180",
-            dec,
-        );
-    }
     let l = &raw.location;
+    // the ranges of lat, lon and alt_m are in the key table
     let location = match (l.lat, l.lon) {
         (Some(lat), Some(lon)) => {
             let loc = headingd_core::geomag::Location {
@@ -171,13 +90,9 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
                 lon_deg: lon,
                 alt_m: l.alt_m,
             };
-            match headingd_core::geomag::check_location(&loc) {
-                Ok(()) => Some(loc),
-                Err(e) => {
-                    p.0.push(format!("location.{e}"));
-                    None
-                }
-            }
+            headingd_core::geomag::check_location(&loc)
+                .ok()
+                .map(|()| loc)
         }
         (None, None) => None,
         _ => {
@@ -210,18 +125,6 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         );
     }
     let c = &raw.capture;
-    p.check(
-        c.max_file_bytes >= 4096,
-        "capture.max_file_bytes",
-        "at least 4096",
-        c.max_file_bytes,
-    );
-    p.check(
-        (1..=10_000).contains(&c.max_files),
-        "capture.max_files",
-        "between 1 and 10000",
-        c.max_files,
-    );
     if let Some(dir) = &c.dir {
         p.check(
             !dir.as_os_str().is_empty(),
@@ -231,31 +134,27 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         );
     }
     let m = &raw.magnetometer;
-    if let Some(f) = m.field_strength {
-        p.positive("magnetometer.field_strength", f);
-    }
-    if let Some(s) = m.scale_counts {
-        p.positive("magnetometer.scale_counts", s);
+    let outputs = super::outputs::validate(o, &mut p.0);
+    if let Some(f) = &m.fixed {
+        let mm = nalgebra::Matrix3::from_fn(|r, c| f.m[r][c]);
+        p.check(
+            mm.iter().all(|v| v.is_finite()) && mm.determinant().abs() > 0.0,
+            "magnetometer.fixed.M",
+            "a finite, invertible 3x3 matrix (rows)",
+            format!("{:?}", f.m),
+        );
+        p.check(
+            f.h0.iter().all(|v| v.is_finite()),
+            "magnetometer.fixed.H0",
+            "three finite numbers (counts)",
+            format!("{:?}", f.h0),
+        );
     }
     p.check(
-        (0.0..=1.0).contains(&m.min_coverage),
-        "magnetometer.min_coverage",
-        "in [0, 1]",
-        m.min_coverage,
-    );
-    p.positive("magnetometer.max_residual_pct", m.max_residual_pct);
-    p.positive("magnetometer.max_change_deg", m.max_change_deg);
-    p.positive("magnetometer.stability_window_s", m.stability_window_s);
-    p.positive(
-        "magnetometer.rls.initial_covariance",
-        m.rls.initial_covariance,
-    );
-    p.positive("magnetometer.rls.noise", m.rls.noise);
-    p.check(
-        m.rls.forgetting > 0.0 && m.rls.forgetting <= 1.0,
-        "magnetometer.rls.forgetting",
-        "in (0, 1]",
-        m.rls.forgetting,
+        m.estimator != EstimatorKind::Fixed || m.fixed.is_some(),
+        "magnetometer.estimator",
+        "\"fixed\" together with a [magnetometer.fixed] table (M, H0)",
+        "\"fixed\"",
     );
     if !p.0.is_empty() {
         return Err(ConfigError(p.0.join("\n")));
@@ -289,7 +188,11 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
                     ..AlsSettings::default()
                 },
                 noise_counts: m.noise_counts,
-                max_heading_unc_deg: m.max_heading_unc_deg,
+                n_bound_deg: m.n_bound_deg,
+                prior: m.fixed.as_ref().map(|f| Calibration {
+                    m: nalgebra::Matrix3::from_fn(|r, c| f.m[r][c]),
+                    h0: nalgebra::Vector3::from(f.h0),
+                }),
                 gate_pct: m.gate_pct,
                 disturbance: DisturbanceConfig {
                     magnitude_pct: m.disturbance.magnitude_pct,
@@ -341,6 +244,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             max_clients: o.max_clients,
             client_buffer_bytes: o.client_buffer_bytes,
             socket_gid,
+            batch: std::time::Duration::from_secs_f64(o.batch_ms / 1000.0),
         },
         baud_auto: d.baud == RawBaud::Auto,
         nmea: nmea_addr.map(|addr| crate::config::NmeaOutput {
@@ -356,6 +260,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             max_file_bytes: c.max_file_bytes,
             max_files: c.max_files,
         }),
+        outputs,
     })
 }
 
@@ -392,6 +297,31 @@ mod tests {
                 .field_strength,
             1.0
         );
+    }
+
+    #[test]
+    fn a_fixed_calibration_is_read_and_checked() {
+        let text = "[magnetometer]\nestimator = \"fixed\"\nn_bound_deg = 3.0\n[magnetometer.fixed]\nM = [[0.02, 0.0, 0.0], [0.0, 0.021, 0.0], [0.0, 0.0, 0.019]]\nH0 = [120.0, -40.0, 7.0]\n";
+        let c = validate(&parse(text, "t.toml").unwrap()).unwrap();
+        let cal = c.core.calibrator.prior.unwrap();
+        assert_eq!(cal.h0.x, 120.0);
+        assert_eq!(cal.m[(1, 1)], 0.021);
+        assert_eq!(c.core.calibrator.n_bound_deg, 3.0);
+        assert_eq!(c.core.calibrator.estimator, EstimatorKind::Fixed);
+        // "fixed" without the table, and a singular M, are refused by key
+        let e = validate(&parse("[magnetometer]\nestimator = \"fixed\"\n", "t.toml").unwrap())
+            .unwrap_err();
+        assert!(e.0.contains("magnetometer.estimator"), "{e}");
+        let bad = text.replace("0.021", "0.0").replace("0.02,", "0.0,");
+        let e = validate(&parse(&bad, "t.toml").unwrap()).unwrap_err();
+        assert!(e.0.contains("magnetometer.fixed.M"), "{e}");
+        let e = validate(&parse("[magnetometer]\nn_bound_deg = -1.0\n", "t.toml").unwrap())
+            .unwrap_err();
+        assert!(e.0.contains("magnetometer.n_bound_deg"), "{e}");
+        // the older name still reads
+        let c = validate(&parse("[magnetometer]\nmax_heading_unc_deg = 2.5\n", "t.toml").unwrap())
+            .unwrap();
+        assert_eq!(c.core.calibrator.n_bound_deg, 2.5);
     }
 
     #[test]

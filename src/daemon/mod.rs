@@ -2,28 +2,35 @@
 //! socket fan-out to clients.
 //!
 //! ```text
-//!  serial thread: open ─► read ─► crate::clock::now() ─► Pipeline ─► JSON lines
-//!    (device state ─► STATUS lines, systemd STATUS=/WATCHDOG=1)      │ hub: non-blocking
-//!                                                                    ▼ send to each socket
+//!  serial thread: open ─► read ─► crate::clock::now() ─► Pipeline ─► JSON lines (one batch per read
+//!    (device state ─► STATUS lines, systemd STATUS=/WATCHDOG=1)      │  or per output.batch_ms)
+//!                                                                    ▼ hub: one non-blocking send
+//!                                                                      of the batch to each socket
 //!  tokio: accept ─► one task per client: reads its input, flushes what a full socket left
 //! ```
 //! The sensor path never waits for a client: the hub's sends do not block,
 //! a client that falls behind skips whole records (counted) once its
 //! bounded pending buffer is full, and one whose socket stays full past a
 //! timeout is dropped. The usual case (clients keep up) costs one system
-//! call per client per line and no thread wake-up.
+//! call per client per serial read (or per `output.batch_ms` window) and no
+//! thread wake-up.
 //!
 //! Shutdown is ordered: stop reading (the serial thread finishes its last
 //! read and hands back the core, where the calibration is saved) → close the
 //! clients → remove the socket file.
 
+pub mod calib_log;
 pub mod device;
+pub mod gpsd_proto;
+pub mod gpsd_tcp;
 pub mod hub;
 pub mod nmea_server;
 pub mod notify;
 pub mod serial;
 pub mod server;
+pub mod sockopt;
 pub mod stats;
+pub mod tap;
 
 use crate::config::{Config, ConfigError};
 use headingd_core::pipeline::Pipeline;
@@ -52,6 +59,10 @@ pub struct DaemonHandle {
     socket_id: server::SocketId,
     /// The NMEA 0183 TCP server, when configured.
     pub nmea: Option<crate::daemon::nmea_server::NmeaServer>,
+    /// gpsd's JSON protocol over TCP, when configured.
+    pub gpsd: Option<gpsd_tcp::GpsdServer>,
+    /// The hub's lines for the network outputs, when any is configured.
+    tap: Option<tap::Tap>,
 }
 
 impl DaemonHandle {
@@ -63,12 +74,13 @@ impl DaemonHandle {
         let stats = Arc::new(Stats::default());
         let first = {
             let mut b = Vec::new();
-            Status::new(
+            let mut s = Status::new(
                 cfg.core.device.clone(),
                 crate::clock::now(),
                 DeviceState::Opening,
-            )
-            .write_json(&mut b);
+            );
+            s.heading_note = cfg.core.heading_note();
+            s.write_json(&mut b);
             b
         };
         let hub = Arc::new(hub::Hub::new(
@@ -102,6 +114,31 @@ impl DaemonHandle {
             }
             None => (None, None),
         };
+        let tap = if cfg.outputs.any() {
+            Some(tap::Tap::start(
+                hub.clone(),
+                cfg.client_queue,
+                cfg.service.client_buffer_bytes,
+                stop_server.subscribe(),
+            )?)
+        } else {
+            None
+        };
+        let gpsd = match (&cfg.outputs.gpsd_tcp, &tap) {
+            (Some(addr), Some(tap)) => Some(gpsd_tcp::start(
+                *addr,
+                tap.subscribe(),
+                stop_server.subscribe(),
+                settings.subscribe(),
+                cfg.client_queue,
+                gpsd_proto::DeviceInfo {
+                    path: cfg.core.device.to_string(),
+                    bps: cfg.baud,
+                    cycle_s: 1.0 / cfg.rate_hz,
+                },
+            )?),
+            _ => None,
+        };
         let (control, control_rx) = mpsc::channel();
         let serial = {
             let out = Outputs {
@@ -110,8 +147,10 @@ impl DaemonHandle {
                 stats: stats.clone(),
             };
             let mut pipeline = Pipeline::new(cfg.core.clone());
-            restore_calibration(&cfg, &mut pipeline);
-            let cfg = cfg.clone();
+            let mut cfg = cfg.clone();
+            if !restore_calibration(&cfg, &mut pipeline) {
+                cfg.state_file = None;
+            }
             let notifier = notify::Notifier::from_env();
             std::thread::Builder::new()
                 .name("serial".into())
@@ -129,6 +168,8 @@ impl DaemonHandle {
             cfg,
             socket_id,
             nmea,
+            gpsd,
+            tap,
         })
     }
 
@@ -170,6 +211,12 @@ impl DaemonHandle {
         if let Some(n) = self.nmea.take() {
             n.join().await;
         }
+        if let Some(g) = self.gpsd.take() {
+            g.join().await;
+        }
+        if let Some(t) = self.tap.take() {
+            t.join().await;
+        }
         self.socket_id.remove_if_ours(&self.cfg.socket);
         tracing::info!("headingd stopped");
         pipeline
@@ -177,26 +224,39 @@ impl DaemonHandle {
 }
 
 /// Continues from the configured state file, if any; any problem with it is
-/// said once and means a fresh start.
-pub(crate) fn restore_calibration(cfg: &Config, pipeline: &mut Pipeline) {
+/// said once and means a fresh start. Returns whether the file may be
+/// written: not when it is there, could not be used, and could not be moved
+/// aside (what could not be read is never written over).
+pub(crate) fn restore_calibration(cfg: &Config, pipeline: &mut Pipeline) -> bool {
     use crate::statefile::{load, set_aside, Loaded};
-    let Some(path) = &cfg.state_file else { return };
+    let Some(path) = &cfg.state_file else {
+        return true;
+    };
+    let unusable = |reason: &str, moved_to: Option<std::path::PathBuf>| {
+        if moved_to.is_none() && std::fs::symlink_metadata(path).is_ok() {
+            tracing::error!(path = %path.display(), reason = %reason, "saved calibration not usable and cannot be moved aside; starting fresh and NOT saving, so the file is kept as it is");
+            false
+        } else {
+            tracing::warn!(path = %path.display(), moved_to = ?moved_to, reason = %reason, "saved calibration not usable; starting fresh");
+            true
+        }
+    };
     match load(path) {
         Loaded::Missing => {
-            tracing::info!(path = %path.display(), "no saved calibration; starting fresh")
+            tracing::info!(path = %path.display(), "no saved calibration; starting fresh");
+            true
         }
         Loaded::Ok(st) => match pipeline.restore_calibration(&st) {
             Ok(()) => {
-                tracing::info!(path = %path.display(), saved = %st.saved, learned = st.counters.learned, "calibration restored")
+                tracing::info!(path = %path.display(), saved = %st.saved, learned = st.counters.learned, "calibration restored");
+                true
             }
             Err(why) => {
                 let moved = set_aside(path, crate::clock::now().0 as u64 / 1_000_000);
-                tracing::warn!(path = %path.display(), moved_to = ?moved, reason = %why, "saved calibration not usable; starting fresh");
+                unusable(&why, moved)
             }
         },
-        Loaded::Bad { reason, moved_to } => {
-            tracing::warn!(path = %path.display(), moved_to = ?moved_to, reason = %reason, "saved calibration not usable; starting fresh")
-        }
+        Loaded::Bad { reason, moved_to } => unusable(&reason, moved_to),
     }
 }
 

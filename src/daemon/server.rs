@@ -17,7 +17,7 @@ use super::stats::Stats;
 use headingd_core::report::Version;
 use std::io;
 use std::io::{Read, Write};
-use std::os::unix::fs::{MetadataExt, PermissionsExt};
+use std::os::unix::fs::{FileTypeExt, MetadataExt, PermissionsExt};
 use std::os::unix::io::AsRawFd;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -74,19 +74,33 @@ impl SocketId {
     }
 }
 
-/// Binds the socket: a stale file left by a crash is replaced, a socket some
-/// other process still serves is refused. Mode 0660 and group `gid` before
+/// Binds the socket: a stale socket file left by a crash is replaced; a
+/// socket some other process still serves (even one whose backlog is full),
+/// and any file that is not a socket, are refused. Mode 0660 and group `gid` before
 /// the file appears at `path`.
 pub fn bind(path: &Path, gid: Option<u32>) -> io::Result<(UnixListener, SocketId)> {
-    if std::fs::symlink_metadata(path).is_ok() {
-        if std::os::unix::net::UnixStream::connect(path).is_ok() {
+    match std::fs::symlink_metadata(path) {
+        Ok(md) if !md.file_type().is_socket() => {
             return Err(io::Error::new(
-                io::ErrorKind::AddrInUse,
-                format!("{} is served by another process", path.display()),
+                io::ErrorKind::AlreadyExists,
+                format!(
+                    "{} exists and is not a socket; refusing to replace it (only a stale socket is replaced)",
+                    path.display()
+                ),
             ));
         }
-        std::fs::remove_file(path)?;
-        tracing::info!(socket = %path.display(), "replaced a stale socket file");
+        Ok(_) => {
+            if crate::sys::unix_socket_listened(path)? {
+                return Err(io::Error::new(
+                    io::ErrorKind::AddrInUse,
+                    format!("{} is served by another process", path.display()),
+                ));
+            }
+            std::fs::remove_file(path)?;
+            tracing::info!(socket = %path.display(), "replaced a stale socket file");
+        }
+        Err(e) if e.kind() == io::ErrorKind::NotFound => {}
+        Err(e) => return Err(e),
     }
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
@@ -134,7 +148,7 @@ pub async fn accept_loop(
                     let s = settings.borrow().clone();
                     if *stats.clients.borrow() >= s.max_clients as u64 {
                         Stats::add(&stats.clients_refused, 1);
-                        tracing::debug!(max_clients = s.max_clients, "client refused: too many clients");
+                        tracing::info!(max_clients = s.max_clients, "client refused: too many clients");
                         clients.spawn(refuse(stream, s.max_clients));
                         continue;
                     }
@@ -142,6 +156,7 @@ pub async fn accept_loop(
                     // even for a burst of connects
                     stats.clients.send_modify(|n| *n += 1);
                     Stats::add(&stats.clients_total, 1);
+                    tracing::info!(clients = *stats.clients.borrow(), "client connected");
                     // joined before anything is written: nothing sent after
                     // the connect is missed, VERSION and STATUS come first
                     set_send_buffer(&stream, s.buffer_bytes);
@@ -314,7 +329,7 @@ async fn client(
                         Ok(Ok(k)) if k > 0 => {
                             if !check.accept(&scratch[..k]) {
                                 Stats::add(&stats.clients_bad_input, 1);
-                                tracing::debug!("client closed: input is not protocol text");
+                                tracing::info!("client closed: input is not protocol text");
                                 hub.leave(&outlet);
                                 let line = error_line("input is not protocol text; closing");
                                 let _ = write_all(input.get_ref(), &line, Duration::from_millis(100)).await;
@@ -332,13 +347,14 @@ async fn client(
     }
     if result == Err(Fail::Stalled) {
         Stats::add(&stats.clients_dropped, 1);
-        tracing::debug!("client dropped: socket full");
+        tracing::info!("client dropped: socket full");
     }
     // out of the hub before the descriptor closes (the serial thread writes
     // to it), and closed before the client stops being counted
     hub.leave(&outlet);
     drop(input);
     stats.clients.send_modify(|n| *n = n.saturating_sub(1));
+    tracing::info!(clients = *stats.clients.borrow(), "client disconnected");
 }
 
 #[cfg(test)]

@@ -16,11 +16,11 @@ use std::time::{Duration, Instant};
 const T: Duration = Duration::from_secs(10);
 
 fn headingd() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_headingd"))
+    crate::support::command(env!("CARGO_BIN_EXE_headingd"))
 }
 
 /// The daemon binary with its log lines collected by a thread.
-struct Daemon {
+pub(crate) struct Daemon {
     child: Child,
     log: mpsc::Receiver<String>,
     /// Every line received so far (a line may come before the one waited
@@ -29,13 +29,24 @@ struct Daemon {
 }
 
 impl Daemon {
-    fn start(args: &[&str], config: &Path, env: &[(&str, &str)]) -> Daemon {
+    pub(crate) fn start(args: &[&str], config: &Path, env: &[(&str, &str)]) -> Daemon {
+        Daemon::start_with(args, config, env, |_| {})
+    }
+
+    /// The same with the command adjusted first (user, group).
+    pub(crate) fn start_with(
+        args: &[&str],
+        config: &Path,
+        env: &[(&str, &str)],
+        adjust: impl FnOnce(&mut Command),
+    ) -> Daemon {
         let mut cmd = headingd();
         cmd.arg("run").arg("--config").arg(config).args(args);
         cmd.env("RUST_LOG", "info").stderr(Stdio::piped());
         for (k, v) in env {
             cmd.env(k, v);
         }
+        adjust(&mut cmd);
         let mut child = cmd.spawn().unwrap();
         let err = BufReader::new(child.stderr.take().unwrap());
         let (tx, log) = mpsc::channel();
@@ -56,7 +67,7 @@ impl Daemon {
     }
 
     /// The first line so far, or to come, that contains `what`.
-    fn wait_log(&self, what: &str) -> String {
+    pub(crate) fn wait_log(&self, what: &str) -> String {
         if let Some(l) = self.seen.borrow().iter().find(|l| l.contains(what)) {
             return l.clone();
         }
@@ -75,12 +86,38 @@ impl Daemon {
         }
     }
 
-    fn signal(&self, sig: i32) {
+    /// The next line from now on that contains `what` (lines already
+    /// seen do not count).
+    pub(crate) fn wait_new_log(&self, what: &str) -> String {
+        let deadline = Instant::now() + T;
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            match self.log.recv_timeout(left) {
+                Ok(l) => {
+                    self.seen.borrow_mut().push(l.clone());
+                    if l.contains(what) {
+                        return l;
+                    }
+                }
+                Err(e) => panic!(
+                    "no new log line with {what:?}: {e}\n{:#?}",
+                    self.seen.borrow()
+                ),
+            }
+        }
+    }
+
+    /// Whether the process is still running.
+    pub(crate) fn alive(&mut self) -> bool {
+        self.child.try_wait().unwrap().is_none()
+    }
+
+    pub(crate) fn signal(&self, sig: i32) {
         unsafe { libc::kill(self.child.id() as i32, sig) };
     }
 
     /// Waits for the exit; panics if it takes longer than `limit`.
-    fn exit_within(&mut self, limit: Duration) -> std::process::ExitStatus {
+    pub(crate) fn exit_within(&mut self, limit: Duration) -> std::process::ExitStatus {
         let deadline = Instant::now() + limit;
         loop {
             if let Some(st) = self.child.try_wait().unwrap() {
@@ -100,7 +137,7 @@ impl Drop for Daemon {
     }
 }
 
-fn config(dir: &Path, device: &Path, extra: &str) -> std::path::PathBuf {
+pub(crate) fn config(dir: &Path, device: &Path, extra: &str) -> std::path::PathBuf {
     let f = dir.join("headingd.toml");
     let text = format!(
         "[device]\npath = \"{}\"\nbaud = 115200\n[output]\nsocket = \"{}\"\n{extra}",
@@ -326,4 +363,80 @@ fn the_unit_file_passes_systemd_analyze_verify() {
         .filter(|l| l.contains("headingd.service"))
         .collect();
     assert!(ours.is_empty(), "warnings:\n{}", ours.join("\n"));
+}
+
+/// The installed service keeps its calibration: the shipped file sets the
+/// state file in the unit's StateDirectory, `calibration show` looks there,
+/// and the daemon saves as soon as the calibration is first trusted ("N"),
+/// not a save interval later, logging the state change, the save and each
+/// client at INFO.
+#[test]
+fn the_calibration_is_saved_as_soon_as_it_is_trusted_and_each_step_is_logged() {
+    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/config/headingd.toml");
+    let cfg = headingd::config::load(Some(Path::new(shipped)), &Default::default()).unwrap();
+    assert_eq!(
+        cfg.state_file.as_deref(),
+        Some(Path::new("/var/lib/headingd/calibration.json"))
+    );
+    let out = headingd()
+        .args(["calibration", "--config", shipped, "show"])
+        .output()
+        .unwrap();
+    let said =
+        String::from_utf8_lossy(&out.stderr).to_string() + &String::from_utf8_lossy(&out.stdout);
+    assert!(
+        said.contains("/var/lib/headingd/calibration.json"),
+        "{said}"
+    );
+
+    let d = TempDir::new("svc-keep").unwrap();
+    let mut link = PtyLink::open(Some(&d.0.join("imu0"))).unwrap();
+    let state = d.0.join("calibration.json");
+    let cfg = config(
+        &d.0,
+        link.path(),
+        &format!(
+            "[calibration]\nstate_file = \"{}\"\nsave_interval_s = 3600\n",
+            state.display()
+        ),
+    );
+    let mut daemon = Daemon::start(&[], &cfg, &[]);
+    let sc = Scenario::tumble();
+    let sim = generate(&sc, 1);
+    let cycles = encode_cycles(&sc, &sim, &Default::default());
+    rt().block_on(async {
+        let mut c = Client::connect(&d.0.join("s.sock")).await.unwrap();
+        assert_eq!(c.next(T).await.unwrap().unwrap()["class"], "VERSION");
+        daemon.wait_log("client connected");
+        write_cycles(&mut link, &cycles);
+        next_where(
+            &mut c,
+            "CAL with mag_st N",
+            T,
+            |_| {},
+            |v| v["class"] == "CAL" && v["mag_st"] == "N",
+        )
+        .await;
+        let l = daemon.wait_log("calibration state");
+        assert!(l.contains("INFO"), "{l}");
+        let l = daemon.wait_log("mag_st=\"N\"");
+        assert!(l.contains("calibration state"), "{l}");
+        // an hour's interval: only the first trusted state explains a save now
+        let l = daemon.wait_log("calibration saved");
+        assert!(l.contains("calibration.json"), "{l}");
+        drop(c);
+        daemon.wait_log("client disconnected");
+    });
+    let out = headingd()
+        .args(["calibration", "show", "--state-file"])
+        .arg(&state)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    daemon.signal(libc::SIGTERM);
+    assert!(daemon.exit_within(Duration::from_secs(5)).success());
 }

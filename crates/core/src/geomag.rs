@@ -85,9 +85,13 @@ pub fn check_location(loc: &Location) -> Result<(), String> {
 pub enum Declination {
     /// A configured value, degrees east.
     Fixed(f64),
+    /// Neither configured nor a place to model it at: no true heading.
+    Unknown,
     /// The model at a place; cache of (UTC day number, value).
     Model {
+        /// The place the model is evaluated at.
         at: Location,
+        /// The last (UTC day number, declination) computed, reused within the day.
         cache: Option<(i64, Option<f64>)>,
     },
 }
@@ -95,6 +99,7 @@ pub enum Declination {
 const DAY_US: i64 = 86_400_000_000;
 
 impl Declination {
+    /// The model at `at`, computed when first asked for a date.
     pub fn model(at: Location) -> Declination {
         Declination::Model { at, cache: None }
     }
@@ -103,6 +108,7 @@ impl Declination {
     pub fn at(&mut self, t: Timestamp) -> Option<f64> {
         match self {
             Declination::Fixed(d) => Some(*d),
+            Declination::Unknown => None,
             Declination::Model { at, cache } => {
                 let day = t.0.div_euclid(DAY_US);
                 match cache {

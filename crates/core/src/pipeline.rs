@@ -23,14 +23,17 @@ use std::sync::Arc;
 pub struct CoreConfig {
     /// Reported as `device` in every record.
     pub device: Arc<str>,
+    /// Full-scale ranges of the WitMotion module (its packets carry fractions of them).
     pub scales: Scales,
     /// Which module family the bytes are, or `auto`.
     pub protocol: ProtocolSetting,
+    /// The magnetometer calibrator's settings.
     pub calibrator: CalibratorConfig,
     /// Added to the magnetic heading to give the true heading, degrees east.
     pub declination_deg: f64,
     /// The module's output rate: the time step when it sends no time.
     pub rate_hz: f64,
+    /// Which attitude engine, and its settings.
     pub attitude: AttitudeConfig,
     /// Sensor-to-body rotation, applied before calibration and attitude.
     pub mounting: crate::mounting::Mounting,
@@ -39,6 +42,24 @@ pub struct CoreConfig {
     pub location: Option<crate::geomag::Location>,
     /// Whether `declination_deg` was configured (it overrides the model).
     pub declination_set: bool,
+}
+
+/// Why `ATT.heading` (true) is omitted when no declination is known; said
+/// in `CAL` and `STATUS` as `heading_note`.
+pub const NO_DECLINATION: &str = "heading (true) omitted: no declination known; set heading.declination_deg or [location] lat, lon (mheading is magnetic)";
+
+impl CoreConfig {
+    /// Whether a true heading can be given: a declination is configured or
+    /// the World Magnetic Model has a place to compute it at.
+    pub fn declination_known(&self) -> bool {
+        self.declination_set || self.location.is_some()
+    }
+
+    /// Why there is no true heading, when that is so for want of a
+    /// declination.
+    pub fn heading_note(&self) -> Option<&'static str> {
+        (!self.declination_known()).then_some(NO_DECLINATION)
+    }
 }
 
 impl Default for CoreConfig {
@@ -61,13 +82,17 @@ impl Default for CoreConfig {
 /// Counters of the whole core, for status reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct CoreCounters {
+    /// What the frame decoder counted (frames, dropped bytes by reason).
     pub decode: DecodeCounters,
+    /// Samples made from the frames.
     pub samples: u64,
+    /// Output cycles that carried no usable field.
     pub empty_cycles: u64,
     /// Sample fields removed as implausible (NaN, infinite, out of range).
     pub implausible_values: u64,
 }
 
+/// The pure core: bytes and the host time they were read at go in, records come out.
 pub struct Pipeline {
     cfg: CoreConfig,
     decoder: ModuleDecoder,
@@ -97,14 +122,16 @@ fn quiet_accel(s: &Sample) -> Option<nalgebra::Vector3<f64>> {
 const CAL_INTERVAL_S: f64 = 1.0;
 
 impl Pipeline {
+    /// A pipeline with nothing learned yet.
     pub fn new(cfg: CoreConfig) -> Pipeline {
         Pipeline {
             calibrator: Calibrator::new(cfg.calibrator.clone()),
             attitude: AttitudeEngine::new(&cfg.attitude),
             decoder: ModuleDecoder::new(cfg.protocol, cfg.scales),
-            declination: match cfg.location {
-                Some(at) if !cfg.declination_set => crate::geomag::Declination::model(at),
-                _ => crate::geomag::Declination::Fixed(cfg.declination_deg),
+            declination: match (cfg.declination_set, cfg.location) {
+                (true, _) => crate::geomag::Declination::Fixed(cfg.declination_deg),
+                (false, Some(at)) => crate::geomag::Declination::model(at),
+                (false, None) => crate::geomag::Declination::Unknown,
             },
             cfg,
             samples: Vec::new(),
@@ -179,6 +206,14 @@ impl Pipeline {
                 .mheading_deg
                 .and_then(|h| declination.map(|d| (h + d).rem_euclid(360.0)));
             att.set_angles(true_h, a.mheading_deg, a.pitch_deg, a.roll_deg, a.dip_deg);
+            if a.mheading_deg.is_some() && self.calibrator.determined() {
+                att.heading_unc_deg = self
+                    .calibrator
+                    .quality()
+                    .heading_sigma_deg
+                    .filter(|s| s.is_finite())
+                    .map(|s| crate::report::round(2.0 * s, 2));
+            }
             att.rot = t
                 .rot_dpm
                 .filter(|r| r.is_finite())
@@ -199,11 +234,9 @@ impl Pipeline {
         };
         if due {
             self.last_cal = Some((s.time, status));
-            out.push(Record::Cal(Box::new(Cal::from_calibrator(
-                self.cfg.device.clone(),
-                s.time,
-                &self.calibrator,
-            ))));
+            let mut cal = Cal::from_calibrator(self.cfg.device.clone(), s.time, &self.calibrator);
+            cal.heading_note = self.cfg.heading_note();
+            out.push(Record::Cal(Box::new(cal)));
         }
     }
 
@@ -266,10 +299,12 @@ impl Pipeline {
         self.calibrator.fix(cal);
     }
 
+    /// The calibrator, for its status, counters and state.
     pub fn calibrator(&self) -> &Calibrator {
         &self.calibrator
     }
 
+    /// Counters of every stage so far.
     pub fn counters(&self) -> CoreCounters {
         CoreCounters {
             decode: self.decoder.counters(),

@@ -8,16 +8,21 @@ use crate::time::Timestamp;
 use serde::Serialize;
 use std::sync::Arc;
 
+/// `CAL`: the calibration and its judgement; when it changes, and once a second.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Cal {
+    /// Always `"CAL"`.
     pub class: &'static str,
+    /// The device path.
     pub device: Arc<str>,
+    /// Sample time, UTC.
     #[serde(serialize_with = "ser_time")]
     pub time: Timestamp,
     /// Which estimator produced it: "als" (default) or "rls" (the paper's).
     pub estimator: &'static str,
     /// "calibrating", "calibrated" or "disturbed".
     pub state: &'static str,
+    /// Calibration status letter, as in `ATT`.
     pub mag_st: &'static str,
     /// Model stage: "sphere" (4 unknowns), "diagonal" (7), "full" (10).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -41,11 +46,22 @@ pub struct Cal {
     /// RMS misfit of recent samples to the fitted sphere, field units and %.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub residual: Option<f64>,
+    /// RMS misfit of the recent field to the fitted sphere, % of the field.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub residual_pct: Option<f64>,
     /// Predicted heading error from the calibration, 1σ, degrees.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub heading_sigma_deg: Option<f64>,
+    /// The "N" bound: `mag_st` "N" promises the heading within this, 95 %
+    /// (2σ), degrees.
+    pub n_bound_deg: f64,
+    /// RMS misfit of the learned samples to the fit in use, % of the field
+    /// (what the sensor shows beyond white noise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model_misfit_pct: Option<f64>,
+    /// The calibration served is determined by the data (or was given or
+    /// restored); false while the uncorrected stand-in is served.
+    pub determined: bool,
     /// Magnetometer noise in use, σ per axis, counts.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub noise_counts: Option<[f64; 3]>,
@@ -54,6 +70,9 @@ pub struct Cal {
     pub change_deg: Option<f64>,
     /// "none", "low" or "high".
     pub disturbance: Disturbance,
+    /// Why `ATT.heading` is omitted, when no declination is known.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub heading_note: Option<&'static str>,
 }
 
 /// Significant digits kept for M and H0.
@@ -65,6 +84,7 @@ fn sig(x: f64, digits: i32) -> f64 {
 }
 
 impl Cal {
+    /// The record of what `c` holds now.
     pub fn from_calibrator(device: Arc<str>, time: Timestamp, c: &Calibrator) -> Cal {
         let status = c.status();
         let q = c.quality();
@@ -97,9 +117,16 @@ impl Cal {
                 .heading_sigma_deg
                 .filter(|s| s.is_finite())
                 .map(|s| sig(s, 3)),
+            n_bound_deg: c.n_bound_deg(),
+            model_misfit_pct: q
+                .model_misfit
+                .filter(|m| m.is_finite())
+                .map(|m| sig(100.0 * m, 3)),
+            determined: c.determined(),
             noise_counts: q.noise_counts.map(|n| n.map(|v| round(v, 2))),
             change_deg: round_opt(q.change_deg, 4),
             disturbance: q.disturbance,
+            heading_note: None,
         }
     }
 }
