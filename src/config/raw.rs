@@ -138,6 +138,8 @@ pub struct RawOutput {
     pub nmea_rate_hz: f64,
     /// gpsd's JSON protocol over TCP: address to listen on; absent = off.
     pub gpsd_tcp: Option<String>,
+    /// `[output.mqtt]`: publish to an MQTT broker; absent = off.
+    pub mqtt: Option<super::outputs::RawMqtt>,
 }
 
 impl Default for RawOutput {
@@ -152,6 +154,7 @@ impl Default for RawOutput {
             nmea_tcp: None,
             nmea_rate_hz: 10.0,
             gpsd_tcp: None,
+            mqtt: None,
         }
     }
 }

@@ -22,6 +22,7 @@ pub mod device;
 pub mod gpsd_proto;
 pub mod gpsd_tcp;
 pub mod hub;
+pub mod mqtt;
 pub mod nmea_server;
 pub mod notify;
 pub mod serial;
@@ -59,6 +60,8 @@ pub struct DaemonHandle {
     pub nmea: Option<crate::daemon::nmea_server::NmeaServer>,
     /// gpsd's JSON protocol over TCP, when configured.
     pub gpsd: Option<gpsd_tcp::GpsdServer>,
+    /// MQTT publishing, when configured.
+    pub mqtt: Option<mqtt::Mqtt>,
     /// The hub's lines for the network outputs, when any is configured.
     tap: Option<tap::Tap>,
 }
@@ -137,6 +140,10 @@ impl DaemonHandle {
             )?),
             _ => None,
         };
+        let mqtt = match (&cfg.outputs.mqtt, &tap) {
+            (Some(m), Some(tap)) => Some(mqtt::start(m, tap.subscribe(), stop_server.subscribe())),
+            _ => None,
+        };
         let (control, control_rx) = mpsc::channel();
         let serial = {
             let out = Outputs {
@@ -165,6 +172,7 @@ impl DaemonHandle {
             socket_id,
             nmea,
             gpsd,
+            mqtt,
             tap,
         })
     }
@@ -209,6 +217,9 @@ impl DaemonHandle {
         }
         if let Some(g) = self.gpsd.take() {
             g.join().await;
+        }
+        if let Some(m) = self.mqtt.take() {
+            m.join().await;
         }
         if let Some(t) = self.tap.take() {
             t.join().await;

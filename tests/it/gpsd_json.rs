@@ -5,57 +5,15 @@
 //! so, when the program is not installed (`.ci/run` installs both).
 
 use crate::support;
+use crate::support::Kid;
 use headingd_core::protocol::Protocol;
 use headingd_lab::sim::{generate, Scenario};
 use serde_json::Value;
 use std::collections::HashMap;
-use std::io::BufRead;
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::sync::atomic::Ordering;
 use std::time::Duration;
 use tokio::io::{AsyncBufReadExt, AsyncWriteExt, BufReader};
-
-/// A child process killed and reaped however the test ends; its stdout
-/// lines arrive on `lines`.
-struct Kid {
-    child: Child,
-    lines: tokio::sync::mpsc::UnboundedReceiver<String>,
-}
-
-impl Kid {
-    fn spawn(cmd: &mut Command) -> Kid {
-        let mut child = cmd
-            .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .expect("the program starts");
-        let out = child.stdout.take().unwrap();
-        let (tx, lines) = tokio::sync::mpsc::unbounded_channel();
-        std::thread::spawn(move || {
-            for l in std::io::BufReader::new(out).lines() {
-                let Ok(l) = l else { break };
-                if tx.send(l).is_err() {
-                    break;
-                }
-            }
-        });
-        Kid { child, lines }
-    }
-
-    /// The next line of its output, `None` at its end; fails after `limit`.
-    async fn line(&mut self, limit: Duration) -> Option<String> {
-        tokio::time::timeout(limit, self.lines.recv())
-            .await
-            .expect("the program printed in time")
-    }
-}
-
-impl Drop for Kid {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
 
 fn runs(cmd: &str, args: &[&str]) -> bool {
     Command::new(cmd)

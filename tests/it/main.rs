@@ -26,6 +26,7 @@ mod golden;
 mod gpsd;
 mod gpsd_json;
 mod mounting;
+mod mqtt;
 mod nmea;
 mod pacing;
 mod protocols;

@@ -10,6 +10,7 @@ use headingd_core::protocol::Protocol;
 use headingd_lab::sim::link::PtyLink;
 use headingd_lab::sim::{emit, Scenario, SimSample};
 use serde_json::Value;
+use std::process::{Child, Command};
 use std::time::Duration;
 
 pub fn runtime() -> tokio::runtime::Runtime {
@@ -106,4 +107,46 @@ pub fn nmea_fields(s: &str) -> Vec<String> {
     let x = body.bytes().fold(0u8, |x, b| x ^ b);
     assert_eq!(format!("{x:02X}"), sum, "checksum of {s:?}");
     body.split(',').map(str::to_string).collect()
+}
+
+/// A child process killed and reaped however the test ends; its stdout
+/// lines arrive on `lines`.
+pub struct Kid {
+    pub child: Child,
+    lines: tokio::sync::mpsc::UnboundedReceiver<String>,
+}
+
+impl Kid {
+    pub fn spawn(cmd: &mut Command) -> Kid {
+        let mut child = cmd
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::inherit())
+            .spawn()
+            .expect("the program starts");
+        let out = child.stdout.take().unwrap();
+        let (tx, lines) = tokio::sync::mpsc::unbounded_channel();
+        std::thread::spawn(move || {
+            for l in std::io::BufRead::lines(std::io::BufReader::new(out)) {
+                let Ok(l) = l else { break };
+                if tx.send(l).is_err() {
+                    break;
+                }
+            }
+        });
+        Kid { child, lines }
+    }
+
+    /// The next line of its output, `None` at its end; fails after `limit`.
+    pub async fn line(&mut self, limit: Duration) -> Option<String> {
+        tokio::time::timeout(limit, self.lines.recv())
+            .await
+            .expect("the program printed in time")
+    }
+}
+
+impl Drop for Kid {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
 }
