@@ -1,5 +1,6 @@
 //! The network outputs beyond the Unix socket and NMEA: gpsd's JSON
-//! protocol over TCP (`[output] gpsd_tcp`) and MQTT (`[output.mqtt]`).
+//! protocol over TCP (`[output] gpsd_tcp`), MQTT (`[output.mqtt]`) and
+//! Signal K deltas over UDP (`[output.signalk]`).
 //! Each is off unless configured.
 
 use super::raw::RawOutput;
@@ -37,6 +38,36 @@ impl Default for RawMqtt {
     }
 }
 
+/// `[output.signalk]` as written.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawSignalk {
+    /// The Signal K server's UDP input, address and port.
+    pub udp: String,
+    /// `source.label` of every update.
+    pub source: String,
+    /// Most deltas per second of sample time, Hz.
+    pub rate_hz: f64,
+}
+
+impl Default for RawSignalk {
+    fn default() -> RawSignalk {
+        RawSignalk {
+            udp: String::new(),
+            source: "headingd".into(),
+            rate_hz: 10.0,
+        }
+    }
+}
+
+/// The checked `[output.signalk]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SignalkOutput {
+    pub udp: SocketAddr,
+    pub source: String,
+    pub rate_hz: f64,
+}
+
 /// The checked `[output.mqtt]`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MqttOutput {
@@ -55,12 +86,13 @@ pub struct NetOutputs {
     /// gpsd's JSON protocol over TCP: the address to listen on.
     pub gpsd_tcp: Option<SocketAddr>,
     pub mqtt: Option<MqttOutput>,
+    pub signalk: Option<SignalkOutput>,
 }
 
 impl NetOutputs {
     /// Whether any of them is on (they share one in-process feed).
     pub fn any(&self) -> bool {
-        self.gpsd_tcp.is_some() || self.mqtt.is_some()
+        self.gpsd_tcp.is_some() || self.mqtt.is_some() || self.signalk.is_some()
     }
 }
 
@@ -72,7 +104,27 @@ pub fn validate(o: &RawOutput, problems: &mut Vec<String>) -> NetOutputs {
             .as_deref()
             .and_then(|a| address("output.gpsd_tcp", a, "127.0.0.1:2947", problems)),
         mqtt: o.mqtt.as_ref().and_then(|m| mqtt(m, problems)),
+        signalk: o.signalk.as_ref().and_then(|k| signalk(k, problems)),
     }
+}
+
+fn signalk(k: &RawSignalk, problems: &mut Vec<String>) -> Option<SignalkOutput> {
+    let n = problems.len();
+    let udp = address("output.signalk.udp", &k.udp, "127.0.0.1:8375", problems);
+    if k.source.is_empty() {
+        problems.push("output.signalk.source: must be a label (got \"\")".into());
+    }
+    if !(k.rate_hz.is_finite() && k.rate_hz > 0.0 && k.rate_hz <= 1000.0) {
+        problems.push(format!(
+            "output.signalk.rate_hz: must be in (0, 1000] (got {})",
+            k.rate_hz
+        ));
+    }
+    (problems.len() == n).then_some(SignalkOutput {
+        udp: udp?,
+        source: k.source.clone(),
+        rate_hz: k.rate_hz,
+    })
 }
 
 fn mqtt(m: &RawMqtt, problems: &mut Vec<String>) -> Option<MqttOutput> {

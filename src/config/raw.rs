@@ -140,6 +140,8 @@ pub struct RawOutput {
     pub gpsd_tcp: Option<String>,
     /// `[output.mqtt]`: publish to an MQTT broker; absent = off.
     pub mqtt: Option<super::outputs::RawMqtt>,
+    /// `[output.signalk]`: Signal K deltas over UDP; absent = off.
+    pub signalk: Option<super::outputs::RawSignalk>,
 }
 
 impl Default for RawOutput {
@@ -155,6 +157,7 @@ impl Default for RawOutput {
             nmea_rate_hz: 10.0,
             gpsd_tcp: None,
             mqtt: None,
+            signalk: None,
         }
     }
 }

@@ -27,6 +27,7 @@ pub mod nmea_server;
 pub mod notify;
 pub mod serial;
 pub mod server;
+pub mod signalk;
 pub mod sockopt;
 pub mod stats;
 pub mod tap;
@@ -62,6 +63,8 @@ pub struct DaemonHandle {
     pub gpsd: Option<gpsd_tcp::GpsdServer>,
     /// MQTT publishing, when configured.
     pub mqtt: Option<mqtt::Mqtt>,
+    /// Signal K deltas over UDP, when configured.
+    pub signalk: Option<signalk::Signalk>,
     /// The hub's lines for the network outputs, when any is configured.
     tap: Option<tap::Tap>,
 }
@@ -144,6 +147,12 @@ impl DaemonHandle {
             (Some(m), Some(tap)) => Some(mqtt::start(m, tap.subscribe(), stop_server.subscribe())),
             _ => None,
         };
+        let signalk = match (&cfg.outputs.signalk, &tap) {
+            (Some(k), Some(tap)) => {
+                Some(signalk::start(k, tap.subscribe(), stop_server.subscribe())?)
+            }
+            _ => None,
+        };
         let (control, control_rx) = mpsc::channel();
         let serial = {
             let out = Outputs {
@@ -173,6 +182,7 @@ impl DaemonHandle {
             nmea,
             gpsd,
             mqtt,
+            signalk,
             tap,
         })
     }
@@ -220,6 +230,9 @@ impl DaemonHandle {
         }
         if let Some(m) = self.mqtt.take() {
             m.join().await;
+        }
+        if let Some(k) = self.signalk.take() {
+            k.join().await;
         }
         if let Some(t) = self.tap.take() {
             t.join().await;

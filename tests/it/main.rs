@@ -31,6 +31,7 @@ mod nmea;
 mod pacing;
 mod protocols;
 mod service;
+mod signalk;
 mod support;
 mod tools;
 mod true_heading;
