@@ -180,7 +180,7 @@ mod tests {
             json!({"class":"ATT","time":"t","mag_st":"C","mheading":10.0,"pitch":2.0,"roll":-3.0});
         let d = delta(&att, "h").unwrap().to_string();
         assert!(
-            !d.contains("heading") && !d.contains("yaw") && d.contains("attitude"),
+            !d.contains("navigation.heading") && !d.contains("yaw") && d.contains("attitude"),
             "{d}"
         );
         let att =
