@@ -19,6 +19,7 @@
 
 pub mod calib_log;
 pub mod device;
+pub mod diagnose;
 pub mod gpsd_proto;
 pub mod gpsd_tcp;
 pub mod hub;

@@ -89,6 +89,7 @@ pub fn run(
         backoff: Backoff::default(),
         complaints: Complaints::default(),
         cal_log: Default::default(),
+        at_open: Default::default(),
     };
     r.announce();
     loop {
@@ -156,6 +157,8 @@ struct Reader<'a> {
     backoff: Backoff,
     complaints: Complaints,
     cal_log: super::calib_log::CalLog,
+    /// Bytes read and the decoder's counts when the port was opened.
+    at_open: (u64, headingd_core::protocol::counters::DecodeCounters),
 }
 
 impl Reader<'_> {
@@ -271,6 +274,10 @@ impl Reader<'_> {
     /// message arrives.
     fn serve(&mut self, port: TTYPort, control: &mpsc::Receiver<Control>) -> Option<Control> {
         self.capture.opened(port.baud_rate().ok());
+        self.at_open = (
+            Stats::get(&self.out.stats.bytes_read),
+            self.pipeline.counters().decode,
+        );
         self.opens += 1;
         Stats::add(&self.out.stats.opens, 1);
         self.backoff.reset();
@@ -362,7 +369,12 @@ impl Reader<'_> {
                 // no old heading is presented as new: drop the cut cycle
                 self.pipeline.discard_partial();
                 let limit = self.tracker.stale_after().as_secs_f64();
-                self.set_error(Some(format!("no sample for {limit:.2} s")));
+                let read = Stats::get(&self.out.stats.bytes_read) - self.at_open.0;
+                let decoded =
+                    super::diagnose::since(&self.pipeline.counters().decode, &self.at_open.1);
+                let why = super::diagnose::no_frame(read, &decoded)
+                    .unwrap_or_else(|| format!("no sample for {limit:.2} s"));
+                self.set_error(Some(why));
                 self.announce();
             }
             self.feed_watchdog(now);

@@ -164,3 +164,40 @@ fn a_busy_port_is_reported_and_retried() {
         daemon.shutdown().await;
     });
 }
+
+/// The first minute with a real module at the wrong baud rate: bytes arrive,
+/// none decode. STATUS (and `headingd status`) say how many bytes, that no
+/// frame decoded, the likely cause and the fix, not merely "stale".
+#[test]
+fn bytes_that_never_decode_are_named_with_the_likely_cause_and_the_fix() {
+    common::runtime().block_on(async {
+        let sc = Scenario::tumble();
+        let dir = TempDir::new("faults-nodecode").unwrap();
+        let mut link = PtyLink::open(Some(&dir.0.join("imu0"))).unwrap();
+        let cfg = scenario_config(&sc, link.path(), &dir.0);
+        let daemon = DaemonHandle::start(cfg.clone()).unwrap();
+        let (mut c, hello) = greeted(&cfg.socket).await;
+        status_where(&mut c, hello, "STATUS syncing", |v| is_status(v, "syncing")).await;
+        // what a 9600-baud module looks like read at 115200: no 0x55 sync
+        let garbage: Vec<u8> = (0..500u32)
+            .map(|i| [0x12, 0x34, 0xA0, 0xFF][i as usize % 4])
+            .collect();
+        write_cycles(&mut link, &[(0.0, garbage)]);
+        let v = next_where(&mut c, "STATUS stale", T, |_| {}, |v| is_status(v, "stale")).await;
+        let e = v["error"].as_str().unwrap_or("");
+        assert!(e.starts_with("500 bytes read, no frame decoded"), "{v}");
+        assert!(e.contains("500 bad header"), "{e}");
+        assert!(
+            e.contains("device.baud = \"auto\"") && e.contains("device.protocol = \"auto\""),
+            "{e}"
+        );
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_headingd"))
+            .args(["status", "--wait", "1", "--socket"])
+            .arg(&cfg.socket)
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(text.contains("500 bytes read, no frame decoded"), "{text}");
+        daemon.shutdown().await;
+    });
+}
