@@ -29,6 +29,7 @@ mod mounting;
 mod mqtt;
 mod nmea;
 mod pacing;
+mod package;
 mod protocols;
 mod service;
 mod signalk;

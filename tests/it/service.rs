@@ -288,7 +288,7 @@ fn the_unit_file_passes_systemd_analyze_verify() {
     ))
     .unwrap();
     // verify checks that the executables exist: point at the one just built
-    let unit = unit.replace("/usr/local/bin/headingd", env!("CARGO_BIN_EXE_headingd"));
+    let unit = unit.replace("/usr/bin/headingd", env!("CARGO_BIN_EXE_headingd"));
     for want in [
         "Type=notify",
         "WatchdogSec=",
