@@ -13,9 +13,10 @@ pub struct Args {
     /// Scenario name.
     #[arg(long, default_value = "paper", value_parser = clap::builder::PossibleValuesParser::new(scenario::NAMES))]
     pub scenario: String,
-    /// Times real time; 0 = as fast as the reader takes it.
-    #[arg(long, default_value_t = 1.0)]
-    pub speed: f64,
+    /// Times real time; 0 = as fast as the reader takes it. Default: 1 with
+    /// --link, 0 with --output (a file need not wait for the clock).
+    #[arg(long)]
+    pub speed: Option<f64>,
     /// Noise seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -46,8 +47,14 @@ pub struct Args {
     pub mounting: Option<String>,
 }
 
+/// The pace: as given, else real time into a pty and no pacing into a file.
+fn speed(given: Option<f64>, to_file: bool) -> f64 {
+    given.unwrap_or(if to_file { 0.0 } else { 1.0 })
+}
+
 pub fn run(a: Args) -> Result<(), String> {
-    if !(a.speed >= 0.0 && a.speed.is_finite()) {
+    let speed = speed(a.speed, a.output.is_some());
+    if !(speed >= 0.0 && speed.is_finite()) {
         return Err("--speed must be a number >= 0".into());
     }
     let mut sc = Scenario::by_name(&a.scenario).ok_or("unknown scenario")?;
@@ -78,14 +85,14 @@ pub fn run(a: Args) -> Result<(), String> {
         let mut f = std::io::BufWriter::new(
             std::fs::File::create(out).map_err(|e| format!("{}: {e}", out.display()))?,
         );
-        write_paced(&mut f, iter, a.speed, &stop).map_err(|e| e.to_string())?;
+        write_paced(&mut f, iter, speed, &stop).map_err(|e| e.to_string())?;
         f.flush().map_err(|e| e.to_string())?;
         eprintln!("wrote {} samples to {}", samples.len(), out.display());
     } else if let Some(link) = &a.link {
         let mut pty = PtyLink::open(Some(link)).map_err(|e| format!("{}: {e}", link.display()))?;
         println!("{} -> {}", link.display(), pty.slave_path.display());
         let _ = std::io::stdout().flush();
-        write_paced(pty.master(), iter, a.speed, &stop).map_err(|e| e.to_string())?;
+        write_paced(pty.master(), iter, speed, &stop).map_err(|e| e.to_string())?;
         eprintln!(
             "sent {} samples ({} s of scenario {})",
             samples.len(),
@@ -94,4 +101,14 @@ pub fn run(a: Args) -> Result<(), String> {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_file_is_written_unpaced_a_pty_in_real_time_unless_told() {
+        assert_eq!(super::speed(None, true), 0.0);
+        assert_eq!(super::speed(None, false), 1.0);
+        assert_eq!(super::speed(Some(5.0), true), 5.0);
+    }
 }
