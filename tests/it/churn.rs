@@ -18,6 +18,7 @@ const CLIENTS: usize = 10_000;
 
 #[test]
 fn ten_thousand_connects_leave_no_descriptor_and_no_memory_behind() {
+    let _quiet = crate::support::counted_process();
     common::runtime().block_on(async {
         let sc = Scenario::tumble();
         let dir = TempDir::new("churn").unwrap();

@@ -69,6 +69,7 @@ fn assert_same_att(got: &Value, ours: &HashMap<String, Value>) {
 
 #[test]
 fn gpspipe_reads_version_devices_watch_then_att() {
+    let _quiet = crate::support::counted_process();
     if !runs("gpspipe", &["-V"]) {
         println!("SKIPPED gpspipe_reads_version_devices_watch_then_att: gpspipe is not installed (apt-get install gpsd-clients)");
         return;
@@ -146,6 +147,7 @@ for r in s:
 
 #[test]
 fn python_gps_reads_att_heading_pitch_roll() {
+    let _quiet = crate::support::counted_process();
     let Some(python) = python_gps() else {
         println!("SKIPPED python_gps_reads_att_heading_pitch_roll: python3-gps is not installed (apt-get install python3-gps)");
         return;
@@ -192,6 +194,7 @@ fn python_gps_reads_att_heading_pitch_roll() {
 /// `VERSION`, `?POLL;` and `?DEVICES;` answered, garbage refused.
 #[test]
 fn requests_are_answered_and_every_line_ends_in_crlf() {
+    let _quiet = crate::support::counted_process();
     let sc = Scenario::tumble();
     let sim = generate(&sc, 3);
     support::runtime().block_on(async {

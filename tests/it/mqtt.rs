@@ -101,6 +101,7 @@ async fn until_att(sub: &mut Kid, t: &str, got: &mut Vec<(bool, String, Value)>)
 
 #[test]
 fn att_cal_status_reach_mosquitto_and_a_broker_restart_loses_nothing() {
+    let _quiet = crate::support::counted_process();
     let Some(bin) = mosquitto() else {
         println!("SKIPPED att_cal_status_reach_mosquitto_and_a_broker_restart_loses_nothing: mosquitto is not installed (apt-get install mosquitto mosquitto-clients)");
         return;

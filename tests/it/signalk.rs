@@ -69,6 +69,7 @@ fn close(a: Option<f64>, b: Option<f64>, what: &str) {
 
 #[test]
 fn signalk_server_shows_our_heading_attitude_and_rate_of_turn() {
+    let _quiet = crate::support::counted_process();
     let Some(server) = signalk_server() else {
         println!("SKIPPED signalk_server_shows_our_heading_attitude_and_rate_of_turn: signalk-server is not installed (npm install -g signalk-server)");
         return;

@@ -150,3 +150,11 @@ impl Drop for Kid {
         let _ = self.child.wait();
     }
 }
+
+/// Held by the tests that count this process's descriptors and threads
+/// (churn, unplug) and by those that run external programs (whose pipes and
+/// reader threads would show in those counts): they do not overlap.
+pub fn counted_process() -> std::sync::MutexGuard<'static, ()> {
+    static M: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    M.lock().unwrap_or_else(|e| e.into_inner())
+}

@@ -21,6 +21,7 @@ const PER_PLUG: usize = 10;
 
 #[test]
 fn twenty_unplugs_keep_the_client_and_the_calibration_and_leak_nothing() {
+    let _quiet = crate::support::counted_process();
     common::runtime().block_on(async {
         let sc = Scenario::tumble();
         let dir = TempDir::new("unplug").unwrap();
