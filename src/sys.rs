@@ -64,3 +64,16 @@ pub fn unix_socket_listened(path: &std::path::Path) -> std::io::Result<bool> {
         _ => Err(err),
     }
 }
+
+/// This machine's host name ("localhost" if it cannot be had).
+pub fn host_name() -> String {
+    let mut buf = [0u8; 256];
+    // SAFETY: the pointer and length describe `buf`; gethostname writes at
+    // most that many bytes.
+    let rc = unsafe { libc::gethostname(buf.as_mut_ptr().cast(), buf.len()) };
+    let end = buf.iter().position(|&b| b == 0).unwrap_or(buf.len());
+    match (rc, std::str::from_utf8(&buf[..end])) {
+        (0, Ok(s)) if !s.is_empty() => s.to_string(),
+        _ => "localhost".into(),
+    }
+}

@@ -163,6 +163,10 @@ pub struct RawOutput {
     pub batch_ms: f64,
     /// gpsd's JSON protocol over TCP: address to listen on; absent = off.
     pub gpsd_tcp: Option<String>,
+    /// `[output.mqtt]`: publish to an MQTT broker; absent = off.
+    pub mqtt: Option<super::outputs::RawMqtt>,
+    /// `[output.signalk]`: Signal K deltas over UDP; absent = off.
+    pub signalk: Option<super::outputs::RawSignalk>,
 }
 
 impl Default for RawOutput {
@@ -178,6 +182,8 @@ impl Default for RawOutput {
             nmea_rate_hz: 10.0,
             batch_ms: 0.0,
             gpsd_tcp: None,
+            mqtt: None,
+            signalk: None,
         }
     }
 }

@@ -21,13 +21,16 @@
 
 pub mod calib_log;
 pub mod device;
+pub mod diagnose;
 pub mod gpsd_proto;
 pub mod gpsd_tcp;
 pub mod hub;
+pub mod mqtt;
 pub mod nmea_server;
 pub mod notify;
 pub mod serial;
 pub mod server;
+pub mod signalk;
 pub mod sockopt;
 pub mod stats;
 pub mod tap;
@@ -61,6 +64,10 @@ pub struct DaemonHandle {
     pub nmea: Option<crate::daemon::nmea_server::NmeaServer>,
     /// gpsd's JSON protocol over TCP, when configured.
     pub gpsd: Option<gpsd_tcp::GpsdServer>,
+    /// MQTT publishing, when configured.
+    pub mqtt: Option<mqtt::Mqtt>,
+    /// Signal K deltas over UDP, when configured.
+    pub signalk: Option<signalk::Signalk>,
     /// The hub's lines for the network outputs, when any is configured.
     tap: Option<tap::Tap>,
 }
@@ -139,6 +146,16 @@ impl DaemonHandle {
             )?),
             _ => None,
         };
+        let mqtt = match (&cfg.outputs.mqtt, &tap) {
+            (Some(m), Some(tap)) => Some(mqtt::start(m, tap.subscribe(), stop_server.subscribe())),
+            _ => None,
+        };
+        let signalk = match (&cfg.outputs.signalk, &tap) {
+            (Some(k), Some(tap)) => {
+                Some(signalk::start(k, tap.subscribe(), stop_server.subscribe())?)
+            }
+            _ => None,
+        };
         let (control, control_rx) = mpsc::channel();
         let serial = {
             let out = Outputs {
@@ -169,6 +186,8 @@ impl DaemonHandle {
             socket_id,
             nmea,
             gpsd,
+            mqtt,
+            signalk,
             tap,
         })
     }
@@ -213,6 +232,12 @@ impl DaemonHandle {
         }
         if let Some(g) = self.gpsd.take() {
             g.join().await;
+        }
+        if let Some(m) = self.mqtt.take() {
+            m.join().await;
+        }
+        if let Some(k) = self.signalk.take() {
+            k.join().await;
         }
         if let Some(t) = self.tap.take() {
             t.join().await;

@@ -5,57 +5,15 @@
 //! so, when the program is not installed (`.ci/run` installs both).
 
 use crate::support;
+use crate::support::Kid;
 use headingd_core::protocol::Protocol;
 use headingd_lab::sim::{generate, Scenario};
 use serde_json::Value;
 use std::collections::HashMap;
-use std::io::BufRead;
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::sync::atomic::Ordering;
 use std::time::Duration;
 use tokio::io::{AsyncBufReadExt, AsyncWriteExt, BufReader};
-
-/// A child process killed and reaped however the test ends; its stdout
-/// lines arrive on `lines`.
-struct Kid {
-    child: Child,
-    lines: tokio::sync::mpsc::UnboundedReceiver<String>,
-}
-
-impl Kid {
-    fn spawn(cmd: &mut Command) -> Kid {
-        let mut child = cmd
-            .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .expect("the program starts");
-        let out = child.stdout.take().unwrap();
-        let (tx, lines) = tokio::sync::mpsc::unbounded_channel();
-        std::thread::spawn(move || {
-            for l in std::io::BufReader::new(out).lines() {
-                let Ok(l) = l else { break };
-                if tx.send(l).is_err() {
-                    break;
-                }
-            }
-        });
-        Kid { child, lines }
-    }
-
-    /// The next line of its output, `None` at its end; fails after `limit`.
-    async fn line(&mut self, limit: Duration) -> Option<String> {
-        tokio::time::timeout(limit, self.lines.recv())
-            .await
-            .expect("the program printed in time")
-    }
-}
-
-impl Drop for Kid {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
 
 fn runs(cmd: &str, args: &[&str]) -> bool {
     Command::new(cmd)
@@ -111,6 +69,7 @@ fn assert_same_att(got: &Value, ours: &HashMap<String, Value>) {
 
 #[test]
 fn gpspipe_reads_version_devices_watch_then_att() {
+    let _quiet = crate::support::counted_process();
     if !runs("gpspipe", &["-V"]) {
         println!("SKIPPED gpspipe_reads_version_devices_watch_then_att: gpspipe is not installed (apt-get install gpsd-clients)");
         return;
@@ -188,6 +147,7 @@ for r in s:
 
 #[test]
 fn python_gps_reads_att_heading_pitch_roll() {
+    let _quiet = crate::support::counted_process();
     let Some(python) = python_gps() else {
         println!("SKIPPED python_gps_reads_att_heading_pitch_roll: python3-gps is not installed (apt-get install python3-gps)");
         return;
@@ -234,6 +194,7 @@ fn python_gps_reads_att_heading_pitch_roll() {
 /// `VERSION`, `?POLL;` and `?DEVICES;` answered, garbage refused.
 #[test]
 fn requests_are_answered_and_every_line_ends_in_crlf() {
+    let _quiet = crate::support::counted_process();
     let sc = Scenario::tumble();
     let sim = generate(&sc, 3);
     support::runtime().block_on(async {
