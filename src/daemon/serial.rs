@@ -323,7 +323,13 @@ impl Reader<'_> {
                     self.capture.record(&buf[..n]);
                     Stats::add(&self.out.stats.bytes_read, n as u64);
                     let before = self.pipeline.counters().samples;
+                    let refused = self.pipeline.restore_failures().0;
                     self.pipeline.push(&buf[..n], host_time, &mut records);
+                    if let (n, Some(why)) = self.pipeline.restore_failures() {
+                        if n > refused {
+                            tracing::warn!(reason = why, "restored calibration does not fit this module's field; calibrating afresh");
+                        }
+                    }
                     if self.pipeline.counters().samples > before && self.tracker.sample(now) {
                         self.set_error(None);
                         self.announce();

@@ -30,6 +30,7 @@ mod mounting;
 mod nmea;
 mod pacing;
 mod protocols;
+mod restored_state;
 mod service;
 mod support;
 mod tools;

@@ -33,6 +33,7 @@ pub mod pipeline;
 pub mod plausible;
 pub mod protocol;
 pub mod report;
+pub mod restored;
 pub mod rng;
 pub mod sample;
 pub mod time;

@@ -80,6 +80,12 @@ pub struct Pipeline {
     last_module_time: bool,
     n_samples: u64,
     implausible: u64,
+    /// A restored calibration still being checked against the field.
+    probation: Option<crate::restored::Probation>,
+    /// Restored calibrations dropped because they did not fit, and why
+    /// the last one did not.
+    restore_failures: u64,
+    restore_failure: Option<String>,
 }
 
 /// The accelerometer reading if it shows gravity alone, as far as one
@@ -92,6 +98,10 @@ fn quiet_accel(s: &Sample) -> Option<nalgebra::Vector3<f64>> {
     let turning = s.gyro_dps.is_some_and(|w| w.norm() > 3.0);
     ((a.norm() - 1.0).abs() < 0.01 && !turning).then_some(a)
 }
+
+/// Largest spread of the dip a restored calibration may show on its first
+/// quiet samples, degrees.
+const RESTORED_DIP_SPREAD_DEG: f64 = 5.0;
 
 /// Interval between CAL records, seconds of sample time.
 const CAL_INTERVAL_S: f64 = 1.0;
@@ -113,6 +123,9 @@ impl Pipeline {
             last_module_time: false,
             n_samples: 0,
             implausible: 0,
+            probation: None,
+            restore_failures: 0,
+            restore_failure: None,
         }
     }
 
@@ -164,10 +177,32 @@ impl Pipeline {
         self.last_time = Some(s.time);
         self.last_module_time = s.module_time;
         let level = quiet_accel(s);
-        let mag = s
+        let mut mag = s
             .mag_raw
             .and_then(|raw| self.calibrator.update(&raw, level.as_ref(), s.time));
-        let status = self.calibrator.status();
+        let mut status = self.calibrator.status();
+        if let Some(p) = &mut self.probation {
+            if let Some(m) = &mag {
+                p.add(m, self.cfg.calibrator.field_strength, level.as_ref());
+            }
+            match p.verdict(self.cfg.calibrator.gate_pct, RESTORED_DIP_SPREAD_DEG) {
+                crate::restored::Verdict::Pending => {
+                    // not vouched for until it has shown it fits
+                    if status == MagStatus::Normal {
+                        status = MagStatus::Calibrating;
+                    }
+                }
+                crate::restored::Verdict::Passed => self.probation = None,
+                crate::restored::Verdict::Failed(why) => {
+                    self.calibrator = Calibrator::new(self.cfg.calibrator.clone());
+                    self.restore_failures += 1;
+                    self.restore_failure = Some(why);
+                    self.probation = None;
+                    mag = None;
+                    status = self.calibrator.status();
+                }
+            }
+        }
         let mut att = Att::new(self.cfg.device.clone(), s.time, status.letter());
         if let Some(a) = &s.accel_g {
             att.set_accel_g(a);
@@ -253,11 +288,21 @@ impl Pipeline {
                 return Err("learned under another device.mounting".into());
             }
         }
+        crate::restored::plausible(st)?;
         self.calibrator.restore(st)?;
+        if st.calibration.is_some() {
+            self.probation = Some(crate::restored::Probation::default());
+        }
         if let Some(b) = st.gyro_bias_dps {
             self.attitude.set_gyro_bias_dps(&nalgebra::Vector3::from(b));
         }
         Ok(())
+    }
+
+    /// Restored calibrations dropped because they did not fit the first
+    /// samples, with the reason for the last.
+    pub fn restore_failures(&self) -> (u64, Option<&str>) {
+        (self.restore_failures, self.restore_failure.as_deref())
     }
 
     pub fn calibrator(&self) -> &Calibrator {
