@@ -49,6 +49,12 @@ impl Tracker {
         self.stale_after
     }
 
+    /// A longer silence allowed (the module was measured sending slower
+    /// than configured); the state is kept.
+    pub fn allow_silence(&mut self, stale_after: Duration) {
+        self.stale_after = self.stale_after.max(stale_after);
+    }
+
     fn set(&mut self, s: DeviceState) -> bool {
         let changed = self.state != s;
         self.state = s;

@@ -87,6 +87,7 @@ pub fn run(
         opens: 0,
         backoff: Backoff::default(),
         complaints: Complaints::default(),
+        timing_told: (None, 0, Instant::now()),
     };
     r.announce();
     loop {
@@ -153,7 +154,13 @@ struct Reader<'a> {
     opens: u64,
     backoff: Backoff,
     complaints: Complaints,
+    /// The measured rate and lost cycles STATUS last carried, and when.
+    timing_told: (Option<f64>, u64, Instant),
 }
+
+/// Least time between STATUS records sent only because more cycles were
+/// lost.
+const LOST_REPORT_INTERVAL: Duration = Duration::from_secs(10);
 
 impl Reader<'_> {
     fn read_timeout(&self) -> Duration {
@@ -169,6 +176,12 @@ impl Reader<'_> {
         );
         s.error = self.status_error.clone();
         s.opens = self.opens;
+        let tb = self.pipeline.timebase();
+        s.measured_rate_hz = tb.rate_hz().map(|r| headingd_core::report::round(r, 3));
+        if tb.rate_hz().is_some() || tb.lost_cycles() > 0 {
+            s.lost_cycles = Some(tb.lost_cycles());
+        }
+        self.timing_told = (tb.rate_hz(), tb.lost_cycles(), Instant::now());
         let mut buf = Vec::with_capacity(160);
         s.write_json(&mut buf);
         self.out.hub.send_status(&buf);
@@ -267,10 +280,36 @@ impl Reader<'_> {
         tracing::info!(device = %self.cfg.device_path.display(), baud = self.cfg.baud, "configuration reloaded; reopening the device");
     }
 
+    /// Says when the host clock first measures the module's rate (loudly
+    /// if `rate_hz` disagrees: the measured one is used) and, at most every
+    /// [`LOST_REPORT_INTERVAL`], that more cycles were lost.
+    fn check_timing(&mut self, now: Instant) {
+        let tb = self.pipeline.timebase();
+        let (rate, lost) = (tb.rate_hz(), tb.lost_cycles());
+        let (told_rate, told_lost, told_at) = self.timing_told;
+        if let (Some(r), None) = (rate, told_rate) {
+            let configured = self.cfg.rate_hz;
+            if (r / configured - 1.0).abs() > headingd_core::timebase::DISAGREE_FRACTION {
+                tracing::warn!(measured_hz = r, rate_hz = configured, "the module sends at {r:.2} Hz, not the configured rate_hz = {configured}: integrating at the measured rate; set device.rate_hz to match");
+            } else {
+                tracing::info!(measured_hz = r, "module rate measured");
+            }
+            // a slower module than configured is not stale between samples
+            self.tracker
+                .allow_silence(crate::config::stale_after(r, 0.25));
+            self.announce();
+        } else if lost != told_lost && now.duration_since(told_at) >= LOST_REPORT_INTERVAL {
+            tracing::info!(lost_cycles = lost, "cycles lost on the line");
+            self.announce();
+        }
+    }
+
     /// Reads an open port until it fails (`None`: reopen) or a control
     /// message arrives.
     fn serve(&mut self, port: TTYPort, control: &mpsc::Receiver<Control>) -> Option<Control> {
         self.capture.opened(port.baud_rate().ok());
+        // another module may be on the line now
+        self.pipeline.redetect();
         self.opens += 1;
         Stats::add(&self.out.stats.opens, 1);
         self.backoff.reset();
@@ -334,6 +373,7 @@ impl Reader<'_> {
                         self.set_error(None);
                         self.announce();
                     }
+                    self.check_timing(now);
                     for r in records.drain(..) {
                         line.clear();
                         r.write_json(&mut line);

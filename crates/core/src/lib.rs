@@ -37,3 +37,4 @@ pub mod restored;
 pub mod rng;
 pub mod sample;
 pub mod time;
+pub mod timebase;

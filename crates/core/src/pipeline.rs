@@ -80,6 +80,13 @@ pub struct Pipeline {
     last_module_time: bool,
     n_samples: u64,
     implausible: u64,
+    /// The host clock's view of a stream without module time.
+    timebase: crate::timebase::Timebase,
+    /// Whether sample times without module time are host read times (not
+    /// a synthetic clock): only then do they show the stream's rate.
+    host_clock: bool,
+    /// Samples after the one being processed read at the same host time.
+    later_in_read: usize,
     /// A restored calibration still being checked against the field.
     probation: Option<crate::restored::Probation>,
     /// Restored calibrations dropped because they did not fit, and why
@@ -123,6 +130,9 @@ impl Pipeline {
             last_module_time: false,
             n_samples: 0,
             implausible: 0,
+            timebase: crate::timebase::Timebase::default(),
+            host_clock: true,
+            later_in_read: 0,
             probation: None,
             restore_failures: 0,
             restore_failure: None,
@@ -133,6 +143,7 @@ impl Pipeline {
     /// time are stamped at `rate_hz` from `start`.
     pub fn with_synthetic_clock(mut self, start: Timestamp, rate_hz: f64) -> Pipeline {
         self.decoder = self.decoder.with_synthetic_clock(start, rate_hz);
+        self.host_clock = false;
         self
     }
 
@@ -148,19 +159,36 @@ impl Pipeline {
         self.drain_samples(out);
     }
 
+    /// Forgets the module family found by `protocol = "auto"`, so the next
+    /// bytes decide it again (another module may be plugged in after a
+    /// reopen). A fixed family is kept. The calibration is kept.
+    pub fn redetect(&mut self) {
+        if self.cfg.protocol == ProtocolSetting::Auto && self.decoder.protocol().is_some() {
+            self.decoder = ModuleDecoder::new(self.cfg.protocol, self.cfg.scales);
+        }
+    }
+
     /// Forgets a cycle still waiting for packets (the device went silent or
     /// was reopened), so no sample mixes packets from before and after a
     /// gap. The calibration is kept.
     pub fn discard_partial(&mut self) {
         self.decoder.finish(&mut self.samples);
         self.samples.clear();
+        self.timebase.restart();
     }
 
     fn drain_samples(&mut self, out: &mut Vec<Record>) {
         let mut samples = std::mem::take(&mut self.samples);
-        for s in samples.drain(..) {
-            self.process(&s, out);
+        for i in 0..samples.len() {
+            let s = &samples[i];
+            self.later_in_read = samples[i + 1..]
+                .iter()
+                .take_while(|n| !n.module_time && !s.module_time && n.time == s.time)
+                .count();
+            self.process(s, out);
         }
+        self.later_in_read = 0;
+        samples.clear();
         self.samples = samples;
     }
 
@@ -174,6 +202,9 @@ impl Pipeline {
         let s = &mounted;
         let declination = self.declination.at(s.time);
         let dt_s = self.step_s(s);
+        // without module time the attitude is integrated on the host
+        // clock's measure of the period: not vouched for until it has one
+        let unmeasured = self.host_clock && !s.module_time && self.timebase.unmeasured();
         self.last_time = Some(s.time);
         self.last_module_time = s.module_time;
         let level = quiet_accel(s);
@@ -202,6 +233,9 @@ impl Pipeline {
                     status = self.calibrator.status();
                 }
             }
+        }
+        if unmeasured && status == MagStatus::Normal {
+            status = MagStatus::Calibrating;
         }
         let mut att = Att::new(self.cfg.device.clone(), s.time, status.letter());
         if let Some(a) = &s.accel_g {
@@ -242,10 +276,16 @@ impl Pipeline {
     }
 
     /// The time step to this sample: from the module's clock when both it
-    /// and the previous sample carry it (and it is plausible), else the
-    /// configured output rate. Never the host clock.
-    fn step_s(&self, s: &Sample) -> f64 {
+    /// and the previous sample carry it (and it is plausible); without
+    /// module time, from the host clock's measure of the period and of the
+    /// cycles lost ([`crate::timebase`]); else the configured output rate.
+    fn step_s(&mut self, s: &Sample) -> f64 {
         let nominal = 1.0 / self.cfg.rate_hz;
+        if self.host_clock && !s.module_time {
+            return self
+                .timebase
+                .step(s.time.as_secs_f64(), self.later_in_read, nominal);
+        }
         match self.last_time {
             Some(t) if s.module_time && self.last_module_time => {
                 let dt = s.time.secs_since(t);
@@ -297,6 +337,11 @@ impl Pipeline {
             self.attitude.set_gyro_bias_dps(&nalgebra::Vector3::from(b));
         }
         Ok(())
+    }
+
+    /// The host clock's view of the stream: measured rate, lost cycles.
+    pub fn timebase(&self) -> &crate::timebase::Timebase {
+        &self.timebase
     }
 
     /// Restored calibrations dropped because they did not fit the first

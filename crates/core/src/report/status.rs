@@ -54,6 +54,14 @@ pub struct Status {
     pub error: Option<String>,
     /// Times the device was opened since the daemon started.
     pub opens: u64,
+    /// The module's output rate as the host clock measures it, Hz, for a
+    /// stream without module time (once measured).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub measured_rate_hz: Option<f64>,
+    /// Cycles that never arrived, by the host clock, since the daemon
+    /// started (streams without module time, once the rate is measured).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lost_cycles: Option<u64>,
 }
 
 impl Status {
@@ -65,6 +73,8 @@ impl Status {
             state,
             error: None,
             opens: 0,
+            measured_rate_hz: None,
+            lost_cycles: None,
         }
     }
 
