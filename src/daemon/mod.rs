@@ -95,9 +95,21 @@ impl DaemonHandle {
                     n,
                     rx,
                     stop_server.subscribe(),
-                    cfg.client_queue,
-                    cfg.client_timeout,
-                )?;
+                    crate::daemon::nmea_server::Limits {
+                        queue: cfg.client_queue,
+                        write_timeout: cfg.client_timeout,
+                        max_clients: cfg.service.max_clients,
+                        send_buffer_bytes: cfg.service.client_buffer_bytes,
+                    },
+                );
+                let server = match server {
+                    Ok(s) => s,
+                    Err(e) => {
+                        // the socket file is ours: do not leave it behind
+                        socket_id.remove_if_ours(&cfg.socket);
+                        return Err(e);
+                    }
+                };
                 (Some(tx), Some(server))
             }
             None => (None, None),

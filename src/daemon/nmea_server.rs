@@ -37,6 +37,21 @@ pub struct NmeaStats {
     pub lines_skipped: AtomicU64,
     /// Clients dropped because their socket stayed full.
     pub clients_dropped: AtomicU64,
+    /// Clients refused because `max_clients` were connected.
+    pub clients_refused: AtomicU64,
+}
+
+/// The limits the Unix socket's clients have, applied to NMEA clients.
+#[derive(Clone, Copy, Debug)]
+pub struct Limits {
+    /// Bursts queued for a client before it skips.
+    pub queue: usize,
+    /// A client whose socket stays full this long is dropped.
+    pub write_timeout: Duration,
+    /// Clients served at once; the next is closed at once.
+    pub max_clients: usize,
+    /// Kernel send buffer of each client socket, bytes.
+    pub send_buffer_bytes: usize,
 }
 
 /// A running NMEA server.
@@ -59,8 +74,7 @@ pub fn start(
     cfg: &NmeaOutput,
     lines: broadcast::Receiver<Line>,
     stop: watch::Receiver<bool>,
-    queue: usize,
-    write_timeout: Duration,
+    limits: Limits,
 ) -> io::Result<NmeaServer> {
     let std_listener = std::net::TcpListener::bind(cfg.addr)
         .map_err(|e| io::Error::new(e.kind(), format!("NMEA listen on {}: {e}", cfg.addr)))?;
@@ -68,8 +82,8 @@ pub fn start(
     let listener = TcpListener::from_std(std_listener)?;
     let addr = listener.local_addr()?;
     let stats = Arc::new(NmeaStats::default());
-    let (tx, _) = broadcast::channel::<Line>(queue.max(16));
-    let task = tokio::spawn(run(listener, lines, tx, stop, stats.clone(), write_timeout));
+    let (tx, _) = broadcast::channel::<Line>(limits.queue.max(16));
+    let task = tokio::spawn(run(listener, lines, tx, stop, stats.clone(), limits));
     tracing::info!(%addr, rate_hz = cfg.encoder.rate_hz, "NMEA 0183 over TCP serving");
     Ok(NmeaServer { addr, stats, task })
 }
@@ -80,7 +94,7 @@ async fn run(
     tx: broadcast::Sender<Line>,
     mut stop: watch::Receiver<bool>,
     stats: Arc<NmeaStats>,
-    write_timeout: Duration,
+    limits: Limits,
 ) {
     let mut clients = tokio::task::JoinSet::new();
     loop {
@@ -98,11 +112,20 @@ async fn run(
             },
             r = listener.accept() => match r {
                 Ok((stream, peer)) => {
+                    if clients.len() >= limits.max_clients {
+                        // closed at once: its descriptor is not kept
+                        stats.clients_refused.fetch_add(1, Ordering::Relaxed);
+                        tracing::debug!(%peer, max_clients = limits.max_clients, "NMEA client refused: too many clients");
+                        drop(stream);
+                        continue;
+                    }
                     tracing::debug!(%peer, "NMEA client connected");
                     let _ = stream.set_nodelay(true);
-                    clients.spawn(client(stream, tx.subscribe(), stop.clone(), stats.clone(), write_timeout));
+                    set_send_buffer(&stream, limits.send_buffer_bytes);
+                    clients.spawn(client(stream, tx.subscribe(), stop.clone(), stats.clone(), limits.write_timeout));
                 }
                 Err(e) => {
+                    // out of descriptors, most likely: let clients go first
                     tracing::warn!(error = %e, "NMEA accept failed");
                     tokio::time::sleep(Duration::from_millis(100)).await;
                 }
@@ -146,4 +169,23 @@ async fn client(
         }
     }
     stats.clients.fetch_sub(1, Ordering::Relaxed);
+}
+
+/// Sets SO_SNDBUF: what the kernel holds for a client that does not read.
+fn set_send_buffer(stream: &TcpStream, bytes: usize) {
+    use std::os::unix::io::AsRawFd;
+    let v = libc::c_int::try_from(bytes).unwrap_or(libc::c_int::MAX);
+    // SAFETY: a valid descriptor and a c_int option of the size given.
+    let rc = unsafe {
+        libc::setsockopt(
+            stream.as_raw_fd(),
+            libc::SOL_SOCKET,
+            libc::SO_SNDBUF,
+            std::ptr::addr_of!(v).cast(),
+            std::mem::size_of::<libc::c_int>() as libc::socklen_t,
+        )
+    };
+    if rc != 0 {
+        tracing::debug!(error = %io::Error::last_os_error(), "SO_SNDBUF not set");
+    }
 }
