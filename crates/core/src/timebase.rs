@@ -14,8 +14,8 @@
 //! * once measured, each sample's step is that whole number of periods
 //!   times the measured period, so jitter does not enter the integration
 //!   and a lost cycle's share of a turn is not lost;
-//! * before it is measured, the step is the configured period and the
-//!   attitude is not vouched for;
+//! * before it is measured, the step is the host time per sample between
+//!   reads (right on average, if noisy) and the attitude is not vouched for;
 //! * a stream arriving faster than [`MAX_RATE_HZ`] is not paced by a module
 //!   (a file, a pty fed at full speed): the configured period is used.
 
@@ -113,7 +113,8 @@ impl Timebase {
 
     /// One sample read at `read_s` (host seconds), with `later_in_read`
     /// more samples of the same read after it. Returns the time step to it,
-    /// seconds (`nominal_s` until the period is measured).
+    /// seconds (`nominal_s` for the first sample, after a pause, and for a
+    /// stream faster than any module).
     pub fn step(&mut self, read_s: f64, later_in_read: usize, nominal_s: f64) -> f64 {
         if self.group_left > 0 && self.last_read_s == Some(read_s) {
             self.group_left -= 1;
@@ -147,8 +148,17 @@ impl Timebase {
                     self.reads.pop_front();
                 }
                 self.measure(read_s);
-                self.group_dt = nominal_s;
-                nominal_s
+                // until measured: the host time per sample, which is right
+                // on average whatever the rate, unless the stream comes
+                // faster than a module sends (then the configured period)
+                let per = gap / n as f64;
+                let dt = if per * MAX_RATE_HZ >= 1.0 && !self.unpaced {
+                    per
+                } else {
+                    nominal_s
+                };
+                self.group_dt = dt;
+                dt
             }
         }
     }
@@ -285,7 +295,10 @@ mod tests {
             if measured {
                 total += dt;
             } else {
-                assert_eq!(dt, 0.1, "the configured period until measured");
+                assert!(
+                    k == 0 || dt < 0.05,
+                    "the host time per sample until measured"
+                );
                 from = k;
             }
         }
