@@ -62,6 +62,14 @@ pub struct Status {
     /// Why `ATT.heading` is omitted, when no declination is known.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub heading_note: Option<&'static str>,
+    /// The module's output rate as the host clock measures it, Hz, for a
+    /// stream without module time (once measured).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub measured_rate_hz: Option<f64>,
+    /// Cycles that never arrived, by the host clock, since the daemon
+    /// started (streams without module time, once the rate is measured).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lost_cycles: Option<u64>,
 }
 
 impl Status {
@@ -75,6 +83,8 @@ impl Status {
             error: None,
             opens: 0,
             heading_note: None,
+            measured_rate_hz: None,
+            lost_cycles: None,
         }
     }
 
