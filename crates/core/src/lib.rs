@@ -22,6 +22,7 @@
 
 // `!(x > 0.0)` is how this crate refuses NaN along with non-positive values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
+#![deny(missing_docs)]
 
 pub mod attitude;
 pub mod calib;

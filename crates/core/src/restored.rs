@@ -77,7 +77,9 @@ pub struct Probation {
 pub enum Verdict {
     /// Not enough samples yet.
     Pending,
+    /// The field matched what the calibration expects.
     Passed,
+    /// The field did not match; the reason.
     Failed(String),
 }
 

@@ -39,8 +39,10 @@ pub enum Vehicle {
     Generic,
 }
 
+/// Settings of the gyro-aided EKF.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AhrsConfig {
+    /// Which vehicle model the filter assumes.
     pub vehicle: Vehicle,
     /// Gyro white noise per sample, °/s.
     pub gyro_noise_dps: f64,
@@ -50,8 +52,9 @@ pub struct AhrsConfig {
     pub accel_noise_g: f64,
     /// Heading noise of the magnetometer measurement, degrees.
     pub heading_noise_deg: f64,
-    /// Longitudinal acceleration: typical size (m/s²) and correlation time (s).
+    /// Longitudinal acceleration: its typical size, m/s².
     pub accel_sd_ms2: f64,
+    /// Correlation time of the longitudinal acceleration, s.
     pub accel_tau_s: f64,
 }
 
@@ -73,7 +76,9 @@ impl Default for AhrsConfig {
 pub struct Input<'a> {
     /// Seconds since the previous sample.
     pub dt_s: f64,
+    /// Angular rate, body axes, °/s.
     pub gyro_dps: &'a Vector3<f64>,
+    /// Specific force, body axes, g.
     pub accel_g: &'a Vector3<f64>,
     /// Calibrated field, body axes, if there is a usable one now.
     pub mag: Option<&'a Vector3<f64>>,
@@ -89,6 +94,7 @@ const STILL_S: f64 = 1.0;
 /// weighed down in proportion.
 const GATE: f64 = 9.0;
 
+/// The gyro-aided multiplicative EKF: attitude, gyro bias and, with the car model, speed and longitudinal acceleration.
 #[derive(Clone, Debug)]
 pub struct Ahrs {
     cfg: AhrsConfig,
@@ -134,6 +140,7 @@ const ADAPT: f64 = 0.01;
 const ADAPT_FLOOR: f64 = 0.1;
 
 impl Ahrs {
+    /// A filter not yet started (it starts from the first usable sample).
     pub fn new(cfg: AhrsConfig) -> Ahrs {
         Ahrs {
             cfg,
@@ -156,6 +163,7 @@ impl Ahrs {
         }
     }
 
+    /// The gyro bias estimate, °/s.
     pub fn gyro_bias_dps(&self) -> Vector3<f64> {
         self.bias.map(f64::to_degrees)
     }

@@ -50,8 +50,9 @@ const SPEED_WALK: f64 = 0.25;
 pub struct CarConfig {
     /// Accelerometer noise plus what the model leaves out, g.
     pub accel_noise_g: f64,
-    /// Longitudinal acceleration: typical size (m/s²) and correlation time (s).
+    /// Longitudinal acceleration: its typical size, m/s².
     pub accel_sd_ms2: f64,
+    /// Correlation time of the longitudinal acceleration, s.
     pub accel_tau_s: f64,
 }
 
@@ -109,6 +110,7 @@ impl Still {
 }
 
 impl CarModel {
+    /// A car model that has seen no motion yet.
     pub fn new(cfg: CarConfig) -> CarModel {
         CarModel {
             cfg,

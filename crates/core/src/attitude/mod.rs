@@ -30,10 +30,14 @@ pub enum Mode {
     Vqf,
 }
 
+/// Which attitude engine runs, and the settings of each.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AttitudeConfig {
+    /// The engine: `ahrs`, `vqf` or `tilt` (the paper's levelling).
     pub mode: Mode,
+    /// Settings of the EKF (`ahrs`).
     pub ahrs: AhrsConfig,
+    /// Settings of the VQF filter (`vqf`).
     pub vqf: VqfConfig,
 }
 
@@ -50,6 +54,7 @@ impl Default for AttitudeConfig {
 /// Attitude of one sample, with the rate of turn.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Solved {
+    /// Roll, pitch and heading of the sample.
     pub attitude: Attitude,
     /// Rate of turn, °/min, clockwise positive (negative = to port).
     pub rot_dpm: Option<f64>,
@@ -64,6 +69,7 @@ pub struct AttitudeEngine {
 }
 
 impl AttitudeEngine {
+    /// An engine with nothing seen yet.
     pub fn new(cfg: &AttitudeConfig) -> AttitudeEngine {
         AttitudeEngine {
             mode: cfg.mode,
@@ -129,6 +135,7 @@ impl AttitudeEngine {
         })
     }
 
+    /// The gyro bias the engine has learned, °/s (`None` for `tilt`).
     pub fn gyro_bias_dps(&self) -> Option<Vector3<f64>> {
         match self.mode {
             Mode::Ahrs => Some(self.ahrs.gyro_bias_dps()),
@@ -137,6 +144,7 @@ impl AttitudeEngine {
         }
     }
 
+    /// Starts the engine from a gyro bias learned before (a restored state).
     pub fn set_gyro_bias_dps(&mut self, b: &Vector3<f64>) {
         self.ahrs.set_gyro_bias_dps(b);
         self.vqf.set_gyro_bias_dps(b);

@@ -13,7 +13,9 @@ use nalgebra::Vector3;
 /// Roll, pitch and heading, degrees.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Attitude {
+    /// Roll, degrees, positive right side down.
     pub roll_deg: f64,
+    /// Pitch, degrees, positive nose up.
     pub pitch_deg: f64,
     /// Magnetic heading, or `None` if there is no usable field.
     pub mheading_deg: Option<f64>,

@@ -23,14 +23,16 @@ use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
 const G: f64 = 9.806_65;
 
+/// Settings of the VQF-based filter and the car model around it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VqfConfig {
+    /// Which vehicle model runs around the filter.
     pub vehicle: Vehicle,
     /// The car model's accelerometer noise plus what it leaves out, g.
     pub accel_noise_g: f64,
-    /// Car model: longitudinal acceleration, typical size (m/s²) and
-    /// correlation time (s).
+    /// Car model: longitudinal acceleration, its typical size, m/s².
     pub accel_sd_ms2: f64,
+    /// Car model: correlation time of the longitudinal acceleration, s.
     pub accel_tau_s: f64,
     /// VQF's accelerometer time constant, s: how slowly inclination follows
     /// the accelerometer.
@@ -40,8 +42,9 @@ pub struct VqfConfig {
     pub tau_mag_s: f64,
     /// VQF rejects a field whose magnitude or dip departs from its reference.
     pub mag_dist_rejection: bool,
-    /// VQF learns the gyro bias while at rest, and while moving.
+    /// VQF learns the gyro bias while at rest.
     pub rest_bias_est: bool,
+    /// VQF learns the gyro bias while moving too.
     pub motion_bias_est: bool,
     /// When the gyro's reading applies, in samples (see [`GyroTiming`]):
     /// 0 = the mean rate over the step just ended, −0.5 = the rate at its
@@ -95,6 +98,7 @@ impl std::fmt::Debug for Vqf {
     }
 }
 
+/// VQF (vqf-rs, the reference filter's port) fed with the calibrated field, with the car model's predicted force taken off the accelerometer while the motion fits a car.
 #[derive(Clone, Debug)]
 pub struct VqfAhrs {
     cfg: VqfConfig,
@@ -197,6 +201,7 @@ impl Creep {
 const RESTORED_BIAS_SIGMA: f64 = 0.05 * std::f64::consts::PI / 180.0;
 
 impl VqfAhrs {
+    /// A filter not yet started (it starts from the first usable sample).
     pub fn new(cfg: VqfConfig) -> VqfAhrs {
         VqfAhrs {
             cfg,
@@ -232,6 +237,7 @@ impl VqfAhrs {
         }
     }
 
+    /// VQF's gyro bias estimate, °/s.
     pub fn gyro_bias_dps(&self) -> Vector3<f64> {
         match &self.vqf {
             Some(v) => Vector3::from(v.f.bias_estimate().0).map(f64::to_degrees),
