@@ -163,6 +163,9 @@ pub fn open_failure_state(e: &serialport::Error) -> DeviceState {
 pub fn open_failure_text(e: &serialport::Error) -> String {
     match e.kind() {
         serialport::ErrorKind::NoDevice => format!("busy: {e} (another process holds the port)"),
+        serialport::ErrorKind::Io(std::io::ErrorKind::PermissionDenied) => format!(
+            "{e}: the daemon's user may not open the device; add it to the group that owns the device (usually dialout: `sudo usermod -aG dialout USER`, then log in again)"
+        ),
         _ => e.to_string(),
     }
 }
@@ -170,6 +173,19 @@ pub fn open_failure_text(e: &serialport::Error) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn permission_denied_says_to_join_the_device_group() {
+        let e = serialport::Error::new(
+            serialport::ErrorKind::Io(std::io::ErrorKind::PermissionDenied),
+            "Permission denied",
+        );
+        let text = open_failure_text(&e);
+        assert!(
+            text.contains("Permission denied") && text.contains("dialout"),
+            "{text}"
+        );
+    }
 
     #[test]
     fn goes_stale_only_after_the_limit_and_recovers_on_a_sample() {

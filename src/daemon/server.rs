@@ -100,13 +100,30 @@ pub fn bind(path: &Path, gid: Option<u32>) -> io::Result<(UnixListener, SocketId
             tracing::info!(socket = %path.display(), "replaced a stale socket file");
         }
         Err(e) if e.kind() == io::ErrorKind::NotFound => {}
-        Err(e) => return Err(e),
+        Err(e) => {
+            return Err(io::Error::new(
+                e.kind(),
+                format!(
+                    "cannot use {} as the socket: {e} (set output.socket or --socket to a path this user may create)",
+                    path.display()
+                ),
+            ))
+        }
     }
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    std::fs::create_dir_all(&dir)?;
+    std::fs::create_dir_all(&dir).map_err(|e| {
+        io::Error::new(
+            e.kind(),
+            format!(
+                "cannot make the socket's directory {} for {}: {e} (set output.socket or --socket to a path this user may create)",
+                dir.display(),
+                path.display()
+            ),
+        )
+    })?;
     let name = path
         .file_name()
         .map_or("socket".into(), |n| n.to_string_lossy());
@@ -370,6 +387,21 @@ mod tests {
         let mut c = InputCheck::default();
         assert!(c.accept(&[b'a'; MAX_INPUT_LINE]));
         assert!(!c.accept(b"a"), "an endless line is refused");
+    }
+
+    #[test]
+    fn a_socket_directory_that_cannot_be_made_is_named() {
+        // a regular file where the directory would have to be
+        let base = std::env::temp_dir().join(format!("headingd-sockdir-{}", std::process::id()));
+        std::fs::write(&base, b"x").unwrap();
+        let path = base.join("sub").join("headingd.sock");
+        let e = bind(&path, None).err().expect("refused");
+        let _ = std::fs::remove_file(&base);
+        let text = e.to_string();
+        assert!(
+            text.contains(&path.display().to_string()) && text.contains("--socket"),
+            "{text}"
+        );
     }
 
     #[test]
