@@ -70,20 +70,31 @@ impl View {
         t
     }
 
-    /// The compact live line of `watch`.
+    /// The compact live line of `watch`: at most 80 columns (the full
+    /// calibration report is `headingd status`).
     pub fn live_line(&self) -> Option<String> {
         let a = self.att.as_ref()?;
         let time = s(a, "time").unwrap_or("");
         let clock = time.split('T').nth(1).unwrap_or(time).trim_end_matches('Z');
-        Some(format!(
-            "{clock}  heading {}°T {}°M  pitch {}  roll {}  [{}]  {}",
+        let mut line = format!(
+            "{clock} heading {}°T {}°M pitch {} roll {} [{}]",
             deg(f(a, "heading"), 5),
             deg(f(a, "mheading"), 5),
             deg(f(a, "pitch"), 5),
             deg(f(a, "roll"), 6),
             s(a, "mag_st").unwrap_or("-"),
-            self.calibration()
-        ))
+        );
+        if let Some(c) = &self.cal {
+            line.push(' ');
+            line.push_str(s(c, "estimator").unwrap_or("?"));
+            if let Some(sig) = f(c, "heading_sigma_deg") {
+                line.push_str(&format!(" σ{sig:.2}°"));
+            }
+            if let Some(d) = s(c, "disturbance").filter(|d| *d != "none") {
+                line.push_str(&format!(" {d}"));
+            }
+        }
+        Some(line.chars().take(80).collect())
     }
 
     /// The `status` report, for a person. `window_s`: how long it listened.
@@ -191,8 +202,9 @@ mod tests {
     fn live_line_is_compact_and_complete() {
         assert_eq!(
             view().live_line().unwrap(),
-            "00:00:39.900  heading 253.0°T 264.3°M  pitch  -9.2  roll   44.2  [N]  calibrated (als): coverage 54%, residual 0.19%, change 0.09°, heading σ 0.31°"
+            "00:00:39.900 heading 253.0°T 264.3°M pitch  -9.2 roll   44.2 [N] als σ0.31°"
         );
+        assert!(view().live_line().unwrap().chars().count() <= 80);
         assert_eq!(View::default().live_line(), None);
     }
 
