@@ -70,8 +70,9 @@ impl View {
         t
     }
 
-    /// The compact live line of `watch`: at most 80 columns (the full
-    /// calibration report is `headingd status`).
+    /// The compact live line of `watch`: at most 80 columns, the
+    /// calibration's coverage and what else fits (the full report is
+    /// `headingd status`).
     pub fn live_line(&self) -> Option<String> {
         let a = self.att.as_ref()?;
         let time = s(a, "time").unwrap_or("");
@@ -85,13 +86,22 @@ impl View {
             s(a, "mag_st").unwrap_or("-"),
         );
         if let Some(c) = &self.cal {
-            line.push(' ');
-            line.push_str(s(c, "estimator").unwrap_or("?"));
+            // calibration progress first, then what fits of the rest
+            let mut parts = vec![format!(
+                "coverage {}%",
+                f(c, "coverage").map_or("-".to_string(), |x| format!("{:.0}", x * 100.0))
+            )];
             if let Some(sig) = f(c, "heading_sigma_deg") {
-                line.push_str(&format!(" σ{sig:.2}°"));
+                parts.push(format!("σ{sig:.1}°"));
             }
             if let Some(d) = s(c, "disturbance").filter(|d| *d != "none") {
-                line.push_str(&format!(" {d}"));
+                parts.push(d.to_string());
+            }
+            for p in parts {
+                if line.chars().count() + 1 + p.chars().count() <= 80 {
+                    line.push(' ');
+                    line.push_str(&p);
+                }
             }
         }
         Some(line.chars().take(80).collect())
@@ -202,7 +212,7 @@ mod tests {
     fn live_line_is_compact_and_complete() {
         assert_eq!(
             view().live_line().unwrap(),
-            "00:00:39.900 heading 253.0°T 264.3°M pitch  -9.2 roll   44.2 [N] als σ0.31°"
+            "00:00:39.900 heading 253.0°T 264.3°M pitch  -9.2 roll   44.2 [N] coverage 54%"
         );
         assert!(view().live_line().unwrap().chars().count() <= 80);
         assert_eq!(View::default().live_line(), None);

@@ -395,7 +395,7 @@ mod tests {
         let base = std::env::temp_dir().join(format!("headingd-sockdir-{}", std::process::id()));
         std::fs::write(&base, b"x").unwrap();
         let path = base.join("sub").join("headingd.sock");
-        let e = bind(&path, None).err().expect("refused");
+        let e = bind(&path, None).expect_err("refused");
         let _ = std::fs::remove_file(&base);
         let text = e.to_string();
         assert!(
