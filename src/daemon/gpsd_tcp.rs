@@ -236,7 +236,7 @@ async fn client(
     s: ClientSettings,
 ) {
     let _ = stream.set_nodelay(true);
-    super::sockopt::set_send_buffer(stream.as_raw_fd(), s.buffer_bytes);
+    crate::sys::set_send_buffer(stream.as_raw_fd(), s.buffer_bytes);
     let (mut rd, mut wr) = stream.into_split();
     let mut result = send(&mut wr, &proto::version(), s.write_timeout).await;
     let mut policy = Policy::default();

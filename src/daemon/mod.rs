@@ -31,7 +31,6 @@ pub mod notify;
 pub mod serial;
 pub mod server;
 pub mod signalk;
-pub mod sockopt;
 pub mod stats;
 pub mod tap;
 

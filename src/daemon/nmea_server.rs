@@ -16,6 +16,7 @@ use crate::config::NmeaOutput;
 use crate::daemon::Line;
 use std::io;
 use std::net::SocketAddr;
+use std::os::unix::io::AsRawFd;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
@@ -121,10 +122,7 @@ async fn run(
                     }
                     tracing::info!(%peer, "NMEA client connected");
                     let _ = stream.set_nodelay(true);
-                    {
-                        use std::os::unix::io::AsRawFd;
-                        super::sockopt::set_send_buffer(stream.as_raw_fd(), limits.send_buffer_bytes);
-                    }
+                    crate::sys::set_send_buffer(stream.as_raw_fd(), limits.send_buffer_bytes);
                     clients.spawn(client(stream, tx.subscribe(), stop.clone(), stats.clone(), limits.write_timeout));
                 }
                 Err(e) => {

@@ -176,7 +176,7 @@ pub async fn accept_loop(
                     tracing::info!(clients = *stats.clients.borrow(), "client connected");
                     // joined before anything is written: nothing sent after
                     // the connect is missed, VERSION and STATUS come first
-                    set_send_buffer(&stream, s.buffer_bytes);
+                    crate::sys::set_send_buffer(stream.as_raw_fd(), s.buffer_bytes);
                     let outlet = hub.join(stream.as_raw_fd(), Version::json_line().as_bytes());
                     clients.spawn(client(stream, outlet, hub.clone(), stop.clone(), stats.clone(), s));
                 }
@@ -259,25 +259,6 @@ async fn write_all(
         }
     }
     Ok(())
-}
-
-/// Sets SO_SNDBUF: what the kernel holds for a client that does not read.
-fn set_send_buffer(stream: &UnixStream, bytes: usize) {
-    let v = bytes.min(i32::MAX as usize) as libc::c_int;
-    // SAFETY: a valid socket descriptor and a pointer to a c_int of the
-    // size passed.
-    let rc = unsafe {
-        libc::setsockopt(
-            stream.as_raw_fd(),
-            libc::SOL_SOCKET,
-            libc::SO_SNDBUF,
-            (&v as *const libc::c_int).cast(),
-            std::mem::size_of::<libc::c_int>() as libc::socklen_t,
-        )
-    };
-    if rc != 0 {
-        tracing::debug!(error = %io::Error::last_os_error(), "SO_SNDBUF not set");
-    }
 }
 
 /// Input checker: protocol text in lines of at most [`MAX_INPUT_LINE`].

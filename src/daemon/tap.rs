@@ -41,7 +41,7 @@ impl Tap {
         let (ours, theirs) = UnixStream::pair()?;
         ours.set_nonblocking(true)?;
         theirs.set_nonblocking(true)?;
-        super::sockopt::set_send_buffer(ours.as_raw_fd(), buffer_bytes);
+        crate::sys::set_send_buffer(ours.as_raw_fd(), buffer_bytes);
         let theirs = tokio::net::UnixStream::from_std(theirs)?;
         let outlet = hub.join(ours.as_raw_fd(), b"");
         let ours = tokio::net::UnixStream::from_std(ours)?;
