@@ -116,6 +116,46 @@ pub struct VqfAhrs {
     timing: GyroTiming,
     /// Time since the filter started, s.
     run_s: f64,
+    parked: ParkedBias,
+}
+
+/// The gyro's mean while the car model says parked: VQF's own rest
+/// detection looks for a calm accelerometer, which an idling engine's
+/// vibration never gives.
+#[derive(Clone, Debug, Default)]
+struct ParkedBias {
+    sum: Vector3<f64>,
+    n: u32,
+    t_s: f64,
+}
+
+/// Parked this long before the mean replaces VQF's bias, s.
+const PARKED_BIAS_S: f64 = 3.0;
+/// Uncertainty given to a bias measured while parked, rad/s (0.02°/s).
+const PARKED_BIAS_SIGMA: f64 = 0.02 * std::f64::consts::PI / 180.0;
+
+impl ParkedBias {
+    /// The mean rate (rad/s) of the samples taken `parked`, once there
+    /// are enough; a jolt that breaks `parked` but not `stopped` (a door,
+    /// a passenger) only pauses it, moving off resets it.
+    fn update(
+        &mut self,
+        parked: bool,
+        stopped: bool,
+        w: &Vector3<f64>,
+        dt: f64,
+    ) -> Option<Vector3<f64>> {
+        if !stopped {
+            *self = ParkedBias::default();
+            return None;
+        }
+        if parked {
+            self.sum += w;
+            self.n += 1;
+            self.t_s += dt;
+        }
+        (self.t_s >= PARKED_BIAS_S).then(|| self.sum / f64::from(self.n))
+    }
 }
 
 /// The car model starts this long after the filter, s.
@@ -211,6 +251,7 @@ impl VqfAhrs {
                     accel_noise_g: cfg.accel_noise_g,
                     accel_sd_ms2: cfg.accel_sd_ms2,
                     accel_tau_s: cfg.accel_tau_s,
+                    tilt_tau_s: cfg.tau_acc_s,
                 })
             }),
             start_bias: None,
@@ -219,6 +260,7 @@ impl VqfAhrs {
             had_mag: false,
             creep: Creep::default(),
             run_s: 0.0,
+            parked: ParkedBias::default(),
             timing: GyroTiming {
                 last: None,
                 s: cfg.gyro_timing,
@@ -319,6 +361,11 @@ impl VqfAhrs {
             Some(car) if self.run_s > CAR_START_S => {
                 let up = rotation(v.f.quat_6d()).transpose() * Vector3::new(0.0, 0.0, G);
                 let force = car.step(&f_ms2, &up, &w, dt, v.f.rest_detected());
+                let bias = self.parked.update(car.parked(), car.stopped(), &w_m, dt);
+                // VQF's own rest detection, where it works, comes first
+                if let Some(b) = bias.filter(|_| !v.f.rest_detected()) {
+                    v.f.set_bias_estimate([b.x, b.y, b.z], Some(PARKED_BIAS_SIGMA));
+                }
                 f_ms2 - force
             }
             _ => f_ms2,

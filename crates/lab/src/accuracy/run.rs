@@ -85,7 +85,16 @@ pub fn run_scenario(
     mode: Mode,
     restore: Option<&CalState>,
 ) -> Outcome {
-    let core = core_config(sc, estimator, mode);
+    run_scenario_with(sc, seed, core_config(sc, estimator, mode), restore)
+}
+
+/// [`run_scenario`] with a core configuration of the caller's.
+pub fn run_scenario_with(
+    sc: &Scenario,
+    seed: u64,
+    core: CoreConfig,
+    restore: Option<&CalState>,
+) -> Outcome {
     let mut p = Pipeline::new(core.clone());
     if let Some(st) = restore {
         // a failed restore would show as a fresh start in the figures
