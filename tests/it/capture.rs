@@ -72,7 +72,7 @@ fn live_capture(
         dir,
         max_file_bytes,
         max_files,
-        headingd_core::attitude::Mode::Ahrs,
+        headingd_core::attitude::AttitudeConfig::default().mode,
     )
 }
 

@@ -1,7 +1,9 @@
 //! The attitude benchmark: heading, pitch and roll errors of each attitude
 //! mode on the driving scenarios (after a restored calibration, as a car
-//! runs) and on the paper's and the tumbling scenarios (which must not get
-//! worse than tilt-only).
+//! runs), on turning in place (yaw with no lateral force: a tracked vehicle,
+//! a robot, a boat swinging, which the car model must recognise as no car)
+//! and on the paper's and the tumbling scenarios (which must not get worse
+//! than tilt-only).
 
 use super::run::run_scenario;
 use crate::eval::ErrorStats;
@@ -30,6 +32,12 @@ pub fn cases() -> Vec<AttCase> {
         AttCase {
             label: "drive with vibration, restored",
             scenario: Scenario::drive_rough(),
+            before: Some(Scenario::aniso()),
+            from_s: 0.0,
+        },
+        AttCase {
+            label: "turning in place, restored",
+            scenario: Scenario::yaw(),
             before: Some(Scenario::aniso()),
             from_s: 0.0,
         },
@@ -153,5 +161,44 @@ mod tests {
         // measured 0.04° / 0.01° / 0.02° RMS; tilt alone: 0.26° / 0.01° / 0.01°
         assert!(h.rms < 0.2 && h.max < 1.0, "heading {h:?}");
         assert!(p.rms < 0.1 && r.rms < 0.1, "pitch {p:?} roll {r:?}");
+    }
+
+    /// A case of [`cases`] in the default attitude mode with the gyro half
+    /// a sample late, from the calibration the case's `before` run left.
+    fn default_mode_on(label: &str) -> (ErrorStats, ErrorStats) {
+        let c = cases().into_iter().find(|c| c.label == label).unwrap();
+        let sc = c.scenario.with_timing(0.5, 0.0);
+        let st = c.before.as_ref().and_then(|b| {
+            let b = b.clone().with_timing(0.5, 0.0);
+            run_scenario(&b, 1001, EstimatorKind::Als, Mode::Tilt, None).state
+        });
+        let mode = headingd_core::attitude::AttitudeConfig::default().mode;
+        let o = run_scenario(&sc, 1, EstimatorKind::Als, mode, st.as_ref());
+        let heading: Vec<Option<f64>> = o.track.iter().map(|p| p.1).collect();
+        (
+            stats(&heading, &o.track, c.from_s),
+            stats(&o.pitch_err, &o.track, c.from_s),
+        )
+    }
+
+    #[test]
+    fn the_default_mode_drives_within_a_degree_with_the_gyro_half_a_sample_late() {
+        for label in [
+            "drive, restored calibration",
+            "drive with vibration, restored",
+        ] {
+            let (h, p) = default_mode_on(label);
+            // measured 0.36° / 1.12° (drive) and 0.41° / 1.44° (vibration)
+            assert!(h.rms < 1.0 && h.max < 3.0, "{label}: heading {h:?}");
+            assert!(p.rms < 1.0, "{label}: pitch {p:?}");
+        }
+    }
+
+    #[test]
+    fn the_default_mode_turns_in_place_without_reading_it_as_a_car() {
+        let (h, p) = default_mode_on("turning in place, restored");
+        // measured 0.12° / 0.48°; the car model stands aside
+        assert!(h.rms < 1.0 && h.max < 2.0, "heading {h:?}");
+        assert!(p.rms < 0.5, "pitch {p:?}");
     }
 }
