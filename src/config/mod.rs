@@ -44,7 +44,7 @@ pub struct Config {
     pub core: CoreConfig,
     /// `device.baud = "auto"`: probe the usual rates (`baud` is then the first).
     pub baud_auto: bool,
-    /// NMEA 0183 over TCP, when configured.
+    /// NMEA 0183 over TCP and/or UDP, when configured.
     pub nmea: Option<NmeaOutput>,
     /// Raw byte capture, when configured.
     pub capture: Option<crate::capture::CaptureConfig>,
@@ -55,12 +55,14 @@ pub struct Config {
     pub outputs: outputs::NetOutputs,
 }
 
-/// What `[output] nmea_tcp` and its companions configure.
+/// What `[output] nmea_tcp`, `nmea_udp` and their companions configure.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NmeaOutput {
-    /// Address to listen on (loopback unless the user binds elsewhere).
-    pub addr: std::net::SocketAddr,
-    /// The rate limit and whether the heading is true.
+    /// TCP address to listen on (loopback unless the user binds elsewhere).
+    pub tcp: Option<std::net::SocketAddr>,
+    /// UDP address every burst is sent to (broadcast allowed).
+    pub udp: Option<std::net::SocketAddr>,
+    /// The rate limit, whether the heading is true, the talker.
     pub encoder: headingd_core::nmea::EncoderConfig,
 }
 

@@ -99,6 +99,21 @@ pub fn keys(raw: &RawConfig) -> Vec<Key> {
             Range::above(0.0, 100_000.0),
         ),
         key(
+            "device.level_roll_deg",
+            d.level_roll_deg,
+            Range::closed(-90.0, 90.0),
+        ),
+        key(
+            "device.level_pitch_deg",
+            d.level_pitch_deg,
+            Range::closed(-89.0, 89.0),
+        ),
+        key(
+            "device.heading_offset_deg",
+            d.heading_offset_deg,
+            Range::closed(-180.0, 180.0),
+        ),
+        key(
             "device.stale_margin_s",
             d.stale_margin_s,
             Range::closed(0.0, 60.0),

@@ -113,6 +113,14 @@ pub struct RawDevice {
     pub protocol: ProtocolName,
     /// Sensor-to-body rotation: named axes or a 3×3 matrix.
     pub mounting: RawMounting,
+    /// Roll and pitch the mounted module shows while the vehicle stands
+    /// level, degrees; taken out after calibration (`headingd align`
+    /// measures and writes them).
+    pub level_roll_deg: f64,
+    pub level_pitch_deg: f64,
+    /// Added to the heading (magnetic and true), degrees: a module turned
+    /// on its mount.
+    pub heading_offset_deg: f64,
     /// The module's output rate, Hz (used for any dt when it sends no time).
     pub rate_hz: f64,
     /// Accelerometer full scale, g (module register 0x21).
@@ -130,6 +138,9 @@ impl Default for RawDevice {
             baud: RawBaud::Rate(9600),
             protocol: ProtocolName::Witmotion,
             mounting: RawMounting::Named("x-forward,z-up".into()),
+            level_roll_deg: 0.0,
+            level_pitch_deg: 0.0,
+            heading_offset_deg: 0.0,
             rate_hz: 10.0,
             accel_range_g: 16.0,
             gyro_range_dps: 2000.0,
@@ -156,6 +167,11 @@ pub struct RawOutput {
     pub socket_group: Option<String>,
     /// NMEA 0183 over TCP: address to listen on; absent = off.
     pub nmea_tcp: Option<String>,
+    /// NMEA 0183 over UDP to this address (a broadcast address such as
+    /// "192.168.1.255:10110" is allowed); absent = off.
+    pub nmea_udp: Option<String>,
+    /// Talker ID of every NMEA sentence; absent = "HC" (and "II" for XDR).
+    pub nmea_talker: Option<String>,
     /// Most NMEA bursts per second of sample time.
     pub nmea_rate_hz: f64,
     /// Lines read within this many milliseconds go to clients together, in
@@ -179,6 +195,8 @@ impl Default for RawOutput {
             client_buffer_bytes: 65536,
             socket_group: None,
             nmea_tcp: None,
+            nmea_udp: None,
+            nmea_talker: None,
             nmea_rate_hz: 10.0,
             batch_ms: 0.0,
             gpsd_tcp: None,

@@ -71,14 +71,32 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             gid
         }
     };
-    let nmea_addr = o.nmea_tcp.as_deref().and_then(|a| match a.parse::<std::net::SocketAddr>() {
-        Ok(addr) => Some(addr),
-        Err(_) => {
-            p.0.push(format!(
-                "output.nmea_tcp: must be an address and port such as \"127.0.0.1:10110\" (got \"{a}\")"
-            ));
-            None
-        }
+    let mut nmea_address = |key: &str, text: Option<&str>, example: &str| {
+        text.and_then(|a| match a.parse::<std::net::SocketAddr>() {
+            Ok(addr) => Some(addr),
+            Err(_) => {
+                p.0.push(format!(
+                    "{key}: must be an address and port such as \"{example}\" (got \"{a}\")"
+                ));
+                None
+            }
+        })
+    };
+    let nmea_tcp = nmea_address("output.nmea_tcp", o.nmea_tcp.as_deref(), "127.0.0.1:10110");
+    let nmea_udp = nmea_address(
+        "output.nmea_udp",
+        o.nmea_udp.as_deref(),
+        "192.168.1.255:10110",
+    );
+    let talker = o.nmea_talker.as_deref().map(|t| {
+        let parsed = headingd_core::nmea::Talker::parse(t);
+        p.check(
+            parsed.is_some(),
+            "output.nmea_talker",
+            "two upper-case letters or digits such as \"HC\"",
+            format!("\"{t}\""),
+        );
+        parsed
     });
     let h = &raw.heading;
     let l = &raw.location;
@@ -236,6 +254,8 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             },
             protocol,
             mounting: mounting.unwrap_or_default(),
+            level: headingd_core::level::Level::new(d.level_roll_deg, d.level_pitch_deg),
+            heading_offset_deg: d.heading_offset_deg,
             location,
             declination_set: h.declination_deg.is_some(),
         },
@@ -247,11 +267,13 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             batch: std::time::Duration::from_secs_f64(o.batch_ms / 1000.0),
         },
         baud_auto: d.baud == RawBaud::Auto,
-        nmea: nmea_addr.map(|addr| crate::config::NmeaOutput {
-            addr,
+        nmea: (nmea_tcp.is_some() || nmea_udp.is_some()).then(|| crate::config::NmeaOutput {
+            tcp: nmea_tcp,
+            udp: nmea_udp,
             encoder: headingd_core::nmea::EncoderConfig {
                 rate_hz: o.nmea_rate_hz,
                 declination_known: location.is_some() || h.declination_deg.is_some(),
+                talker: talker.flatten(),
             },
         }),
         witmotion_setup: setup,

@@ -27,6 +27,7 @@ pub mod gpsd_tcp;
 pub mod hub;
 pub mod mqtt;
 pub mod nmea_server;
+pub mod nmea_udp;
 pub mod notify;
 pub mod serial;
 pub mod server;
@@ -61,6 +62,8 @@ pub struct DaemonHandle {
     socket_id: server::SocketId,
     /// The NMEA 0183 TCP server, when configured.
     pub nmea: Option<crate::daemon::nmea_server::NmeaServer>,
+    /// NMEA 0183 over UDP, when configured.
+    pub nmea_udp: Option<nmea_udp::NmeaUdp>,
     /// gpsd's JSON protocol over TCP, when configured.
     pub gpsd: Option<gpsd_tcp::GpsdServer>,
     /// MQTT publishing, when configured.
@@ -106,31 +109,43 @@ impl DaemonHandle {
         ));
         // the NMEA server reads the bursts from a broadcast channel,
         // made only when it is configured
-        let (nmea_tx, nmea) = match &cfg.nmea {
+        let (nmea_tx, nmea, nmea_udp) = match &cfg.nmea {
             Some(n) => {
-                let (tx, rx) = broadcast::channel::<Line>(cfg.client_queue);
-                let server = crate::daemon::nmea_server::start(
-                    n,
-                    rx,
-                    stop_server.subscribe(),
-                    crate::daemon::nmea_server::Limits {
-                        queue: cfg.client_queue,
-                        write_timeout: cfg.client_timeout,
-                        max_clients: cfg.service.max_clients,
-                        send_buffer_bytes: cfg.service.client_buffer_bytes,
-                    },
-                );
-                let server = match server {
-                    Ok(s) => s,
+                let (tx, _) = broadcast::channel::<Line>(cfg.client_queue);
+                let started = (|| {
+                    let server = n
+                        .tcp
+                        .map(|addr| {
+                            crate::daemon::nmea_server::start(
+                                addr,
+                                n.encoder.rate_hz,
+                                tx.subscribe(),
+                                stop_server.subscribe(),
+                                crate::daemon::nmea_server::Limits {
+                                    queue: cfg.client_queue,
+                                    write_timeout: cfg.client_timeout,
+                                    max_clients: cfg.service.max_clients,
+                                    send_buffer_bytes: cfg.service.client_buffer_bytes,
+                                },
+                            )
+                        })
+                        .transpose()?;
+                    let udp = n
+                        .udp
+                        .map(|to| nmea_udp::start(to, tx.subscribe(), stop_server.subscribe()))
+                        .transpose()?;
+                    Ok::<_, io::Error>((server, udp))
+                })();
+                match started {
+                    Ok((server, udp)) => (Some(tx), server, udp),
                     Err(e) => {
                         // the socket file is ours: do not leave it behind
                         socket_id.remove_if_ours(&cfg.socket);
                         return Err(e);
                     }
-                };
-                (Some(tx), Some(server))
+                }
             }
-            None => (None, None),
+            None => (None, None, None),
         };
         let tap = if cfg.outputs.any() {
             Some(tap::Tap::start(
@@ -196,6 +211,7 @@ impl DaemonHandle {
             cfg,
             socket_id,
             nmea,
+            nmea_udp,
             gpsd,
             mqtt,
             signalk,
@@ -239,6 +255,9 @@ impl DaemonHandle {
         let _ = self.stop_server.send(true);
         let _ = (&mut self.server).await;
         if let Some(n) = self.nmea.take() {
+            n.join().await;
+        }
+        if let Some(n) = self.nmea_udp.take() {
             n.join().await;
         }
         if let Some(g) = self.gpsd.take() {

@@ -12,7 +12,6 @@
 //! Bytes from clients are read and ignored. Binding happens before
 //! [`start`] returns, so a bad or busy address fails the daemon's start.
 
-use crate::config::NmeaOutput;
 use crate::daemon::Line;
 use std::io;
 use std::net::SocketAddr;
@@ -70,22 +69,23 @@ impl NmeaServer {
     }
 }
 
-/// Binds `cfg.addr` and serves until `stop` turns true.
+/// Binds `addr` and serves until `stop` turns true.
 pub fn start(
-    cfg: &NmeaOutput,
+    addr: SocketAddr,
+    rate_hz: f64,
     lines: broadcast::Receiver<Line>,
     stop: watch::Receiver<bool>,
     limits: Limits,
 ) -> io::Result<NmeaServer> {
-    let std_listener = std::net::TcpListener::bind(cfg.addr)
-        .map_err(|e| io::Error::new(e.kind(), format!("NMEA listen on {}: {e}", cfg.addr)))?;
+    let std_listener = std::net::TcpListener::bind(addr)
+        .map_err(|e| io::Error::new(e.kind(), format!("NMEA listen on {addr}: {e}")))?;
     std_listener.set_nonblocking(true)?;
     let listener = TcpListener::from_std(std_listener)?;
     let addr = listener.local_addr()?;
     let stats = Arc::new(NmeaStats::default());
     let (tx, _) = broadcast::channel::<Line>(limits.queue.max(16));
     let task = tokio::spawn(run(listener, lines, tx, stop, stats.clone(), limits));
-    tracing::info!(%addr, rate_hz = cfg.encoder.rate_hz, "NMEA 0183 over TCP serving");
+    tracing::info!(%addr, rate_hz, "NMEA 0183 over TCP serving");
     Ok(NmeaServer { addr, stats, task })
 }
 

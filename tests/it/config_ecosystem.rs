@@ -22,7 +22,7 @@ fn every_documented_form_is_accepted() {
     assert_eq!(c.core.protocol, ProtocolSetting::Auto);
     assert!(!c.core.mounting.is_identity());
     let n = c.nmea.unwrap();
-    assert_eq!(n.addr.port(), 10110);
+    assert_eq!(n.tcp.unwrap().port(), 10110);
     assert_eq!(n.encoder.rate_hz, 5.0);
     assert!(n.encoder.declination_known, "a location makes HDT true");
     assert_eq!(c.core.location.unwrap().lat_deg, 45.75);
@@ -118,7 +118,7 @@ fn flags_override_the_file() {
         },
     )
     .unwrap();
-    assert_eq!(c.nmea.unwrap().addr.port(), 10111);
+    assert_eq!(c.nmea.unwrap().tcp.unwrap().port(), 10111);
     let l = c.core.location.unwrap();
     assert_eq!((l.lat_deg, l.lon_deg), (-33.87, 151.21));
 }

@@ -58,10 +58,12 @@ fn gpsd_reports_our_hdt_as_att_heading() {
     support::runtime().block_on(async {
         let mut live = support::start(&sc, "gpsd", |c| {
             c.nmea = Some(NmeaOutput {
-                addr: "127.0.0.1:0".parse().unwrap(),
+                tcp: Some("127.0.0.1:0".parse().unwrap()),
+                udp: None,
                 encoder: headingd_core::nmea::EncoderConfig {
                     rate_hz: 10.0,
                     declination_known: true,
+                    talker: None,
                 },
             })
         });

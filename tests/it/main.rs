@@ -35,6 +35,7 @@ mod mounting;
 mod mqtt;
 mod network_startup;
 mod nmea;
+mod nmea_udp;
 mod pacing;
 mod package;
 mod protocols;

@@ -22,10 +22,12 @@ fn nmea_clients_beyond_max_clients_are_closed_at_once() {
         let dir = TempDir::new("net-nmea-max").unwrap();
         let mut cfg = scenario_config(&Scenario::tumble(), &dir.0.join("imu0"), &dir.0);
         cfg.nmea = Some(NmeaOutput {
-            addr: "127.0.0.1:0".parse().unwrap(),
+            tcp: Some("127.0.0.1:0".parse().unwrap()),
+                udp: None,
             encoder: headingd_core::nmea::EncoderConfig {
                 rate_hz: 5.0,
                 declination_known: true,
+                talker: None,
             },
         });
         cfg.service.max_clients = 3;

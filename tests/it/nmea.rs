@@ -19,10 +19,12 @@ fn sentences_follow_the_att_stream_gated_and_rate_limited() {
     support::runtime().block_on(async {
         let mut live = support::start(&sc, "nmea", |c| {
             c.nmea = Some(NmeaOutput {
-                addr: "127.0.0.1:0".parse().unwrap(),
+                tcp: Some("127.0.0.1:0".parse().unwrap()),
+                udp: None,
                 encoder: headingd_core::nmea::EncoderConfig {
                     rate_hz: 5.0,
                     declination_known: true,
+                    talker: None,
                 },
             });
             c.client_timeout = Duration::from_secs(1);
@@ -76,7 +78,7 @@ fn sentences_follow_the_att_stream_gated_and_rate_limited() {
                 calibrated += 1;
                 assert_eq!(
                     kinds,
-                    ["HCHDT", "HCHDM", "HCHDG", "HCROT", "IIXDR"],
+                    ["HCHDT", "HCTHS", "HCHDM", "HCHDG", "HCROT", "IIXDR"],
                     "burst {k}"
                 );
                 let h = support::f(a, "heading").unwrap();
@@ -85,22 +87,29 @@ fn sentences_follow_the_att_stream_gated_and_rate_limited() {
                     headingd_core::geometry::angle_diff_deg(sent, h).abs() <= 0.051,
                     "HDT {sent} vs ATT {h}"
                 );
+                // THS: the same true heading, measured (autonomous)
+                assert_eq!(b[1][1], b[0][1], "burst {k}");
+                assert_eq!(b[1][2], "A", "burst {k}");
                 let m = support::f(a, "mheading").unwrap();
-                let sent: f64 = b[1][1].parse().unwrap();
+                let sent: f64 = b[2][1].parse().unwrap();
                 assert!(
                     headingd_core::geometry::angle_diff_deg(sent, m).abs() <= 0.051,
                     "HDM {sent} vs {m}"
                 );
                 // HDG: variation = declination, here west of north
-                let var: f64 = b[2][4].parse().unwrap();
+                let var: f64 = b[3][4].parse().unwrap();
                 let decl = sc.declination_deg();
                 assert!(
                     (var - decl.abs()).abs() <= 0.11,
                     "variation {var} vs {decl}"
                 );
-                assert_eq!(b[2][5], if decl < 0.0 { "W" } else { "E" });
+                assert_eq!(b[3][5], if decl < 0.0 { "W" } else { "E" });
+            } else if a.get("mheading").is_some() {
+                // uncalibrated: nothing a client could take for a heading;
+                // THS says the heading is not valid, and carries none
+                assert_eq!(kinds, ["HCTHS", "HCROT", "IIXDR"], "burst {k} while {}", a["mag_st"]);
+                assert_eq!(b[0][1..], ["", "V"], "burst {k}");
             } else {
-                // uncalibrated: nothing a client could take for a heading
                 assert_eq!(kinds, ["HCROT", "IIXDR"], "burst {k} while {}", a["mag_st"]);
             }
             // XDR pitch and roll are the ATT's, rate of turn the gyro's
@@ -130,10 +139,12 @@ fn a_busy_nmea_address_fails_the_start_naming_it() {
     let dir = headingd::harness::TempDir::new("nmea-busy").unwrap();
     let mut cfg = headingd::harness::scenario_config(&sc, &dir.0.join("imu0"), &dir.0);
     cfg.nmea = Some(NmeaOutput {
-        addr,
+        tcp: Some(addr),
+        udp: None,
         encoder: headingd_core::nmea::EncoderConfig {
             rate_hz: 10.0,
             declination_known: false,
+            talker: None,
         },
     });
     let e = headingd::daemon::DaemonHandle::start(cfg)

@@ -37,6 +37,12 @@ pub struct CoreConfig {
     pub attitude: AttitudeConfig,
     /// Sensor-to-body rotation, applied before calibration and attitude.
     pub mounting: crate::mounting::Mounting,
+    /// Levelling of a module mounted not quite flat: applied after
+    /// calibration (which lives in the mounted frame), before attitude.
+    pub level: crate::level::Level,
+    /// Added to the magnetic heading (and so to the true heading), degrees:
+    /// a module turned on its mount.
+    pub heading_offset_deg: f64,
     /// Where the vehicle is: declination from the World Magnetic Model for
     /// the sample's date, unless `declination_set`.
     pub location: Option<crate::geomag::Location>,
@@ -73,6 +79,8 @@ impl Default for CoreConfig {
             rate_hz: 10.0,
             attitude: AttitudeConfig::default(),
             mounting: crate::mounting::Mounting::identity(),
+            level: crate::level::Level::default(),
+            heading_offset_deg: 0.0,
             location: None,
             declination_set: false,
         }
@@ -265,12 +273,30 @@ impl Pipeline {
         if unmeasured && status == MagStatus::Normal {
             status = MagStatus::Calibrating;
         }
+        // the calibration is learned in the mounted frame; attitude and
+        // the record are in the levelled vehicle frame
+        let levelled;
+        let (s, mag) = if self.cfg.level.is_identity() {
+            (s, mag)
+        } else {
+            let l = &self.cfg.level;
+            levelled = Sample {
+                accel_g: s.accel_g.map(|v| l.apply(&v)),
+                gyro_dps: s.gyro_dps.map(|v| l.apply(&v)),
+                ..s.clone()
+            };
+            (&levelled, mag.map(|m| l.apply(&m)))
+        };
         let mut att = Att::new(self.cfg.device.clone(), s.time, status.letter());
         if let Some(a) = &s.accel_g {
             att.set_accel_g(a);
         }
         if let Some(t) = self.attitude.update(s, mag.as_ref(), status, dt_s) {
-            let a = t.attitude;
+            let mut a = t.attitude;
+            let offset = self.cfg.heading_offset_deg;
+            if offset != 0.0 {
+                a.mheading_deg = a.mheading_deg.map(|h| (h + offset).rem_euclid(360.0));
+            }
             let true_h = a
                 .mheading_deg
                 .and_then(|h| declination.map(|d| (h + d).rem_euclid(360.0)));

@@ -3,7 +3,8 @@
 //! Takes the same [`Att`] values the JSON line is written from (already
 //! rounded), so NMEA says exactly what the JSON stream says, and per burst,
 //! in this order: `HDT` (true heading: `mag_st` "N" and the declination
-//! known), `HDM` and `HDG` (`mag_st` "N"), `ROT` (the record's `rot`, the
+//! known), `THS` (whenever there is a heading, with its mode: see
+//! [`super::ths`]), `HDM` and `HDG` (`mag_st` "N"), `ROT` (the record's `rot`, the
 //! attitude filter's rate of turn), `XDR` (pitch and roll). Rate-limited by
 //! *sample* time, so a replayed or fast-fed stream gives the same sentences:
 //! bursts keep a schedule of one per `1 / rate_hz`; a sample up to a tenth
@@ -11,16 +12,30 @@
 //! loses nothing), so the average never exceeds the rate. A gap, or time
 //! that goes backwards (a new module clock), restarts the schedule.
 
-use super::{hdg::hdg, hdm::hdm, hdt::hdt, rot, xdr::xdr, TALKER, XDR_TALKER};
+use super::{hdg::hdg, hdm::hdm, hdt::hdt, rot, ths, xdr::xdr, Talker, TALKER, XDR_TALKER};
 use crate::report::Att;
 
-/// What the encoder needs to know: how often, and whether `heading` is true.
+/// What the encoder needs to know: how often, whether `heading` is true,
+/// and which talker ID to send.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EncoderConfig {
     /// Most bursts per second of sample time.
     pub rate_hz: f64,
     /// Whether `heading` is true heading (a location or declination is set).
     pub declination_known: bool,
+    /// One talker for every sentence; `None` = `HC` for the heading
+    /// sentences and `II` for `XDR`.
+    pub talker: Option<Talker>,
+}
+
+impl Default for EncoderConfig {
+    fn default() -> EncoderConfig {
+        EncoderConfig {
+            rate_hz: 10.0,
+            declination_known: false,
+            talker: None,
+        }
+    }
 }
 
 /// The burst schedule and what may be said; one per output stream.
@@ -29,6 +44,7 @@ pub struct Encoder {
     period_us: i64,
     next_due: Option<i64>,
     declination_known: bool,
+    talker: Option<Talker>,
 }
 
 impl Encoder {
@@ -38,6 +54,7 @@ impl Encoder {
             period_us: (1e6 / cfg.rate_hz).round().max(1.0) as i64,
             next_due: None,
             declination_known: cfg.declination_known,
+            talker: cfg.talker,
         }
     }
 
@@ -60,24 +77,31 @@ impl Encoder {
                 burst.push_str(&s);
             }
         };
+        let talker = self.talker.as_ref().map_or(TALKER, Talker::as_str);
+        let xdr_talker = self.talker.as_ref().map_or(XDR_TALKER, Talker::as_str);
+        let true_heading = a.heading.filter(|_| self.declination_known);
+        if let (Some(h), "N") = (true_heading, a.mag_st) {
+            add(hdt(talker, h));
+        }
+        if a.mheading.is_some() {
+            let mode = ths::Mode::of(a.mag_st, true_heading.is_some());
+            add(ths::ths(talker, true_heading, mode));
+        }
         if a.mag_st == "N" {
-            if let (Some(h), true) = (a.heading, self.declination_known) {
-                add(hdt(TALKER, h));
-            }
             if let Some(m) = a.mheading {
-                add(hdm(TALKER, m));
+                add(hdm(talker, m));
                 let var = a
                     .heading
                     .filter(|_| self.declination_known)
                     .map(|h| crate::geometry::angle_diff_deg(h, m));
-                add(hdg(TALKER, m, var));
+                add(hdg(talker, m, var));
             }
         }
         if let Some(r) = a.rot {
-            add(rot::rot(TALKER, r));
+            add(rot::rot(talker, r));
         }
         if let (Some(p), Some(r)) = (a.pitch, a.roll) {
-            add(xdr(XDR_TALKER, p, r));
+            add(xdr(xdr_talker, p, r));
         }
         (!burst.is_empty()).then_some(burst)
     }
@@ -92,6 +116,7 @@ mod tests {
         EncoderConfig {
             rate_hz,
             declination_known,
+            talker: None,
         }
     }
 
@@ -109,7 +134,7 @@ mod tests {
         let b = e.on_att(&att(0, "N")).unwrap();
         assert_eq!(
             b,
-            "$HCHDT,274.1,T*29\r\n$HCHDM,285.2,M*24\r\n$HCHDG,285.2,,,11.2,W*04\r\n$HCROT,-120.0,A*03\r\n$IIXDR,A,5.2,D,PTCH,A,-3.1,D,ROLL*74\r\n"
+            "$HCHDT,274.1,T*29\r\n$HCTHS,274.1,A*2B\r\n$HCHDM,285.2,M*24\r\n$HCHDG,285.2,,,11.2,W*04\r\n$HCROT,-120.0,A*03\r\n$IIXDR,A,5.2,D,PTCH,A,-3.1,D,ROLL*74\r\n"
         );
     }
 
@@ -125,6 +150,7 @@ mod tests {
         let mut e = Encoder::new(&cfg(10.0, false));
         let b = e.on_att(&att(0, "N")).unwrap();
         assert!(!b.contains("HDT"), "{b}");
+        assert!(b.contains("$HCTHS,,V*12\r\n"), "{b}");
         assert!(b.contains("$HCHDG,285.2,,,,*4F\r\n"), "{b}");
         // a record with no heading, no rates and no tilt says nothing
         let mut bare = att(1000, "N");
@@ -133,6 +159,35 @@ mod tests {
         bare.rot = None;
         bare.pitch = None;
         assert_eq!(e.on_att(&bare), None);
+    }
+
+    #[test]
+    fn a_disturbance_is_estimated_and_calibrating_is_not_valid() {
+        let mut e = Encoder::new(&cfg(10.0, true));
+        let b = e.on_att(&att(0, "P")).unwrap();
+        assert!(b.contains("$HCTHS,274.1,E*2F\r\n"), "{b}");
+        assert!(!b.contains("HDT"), "{b}");
+        let b = e.on_att(&att(100, "C")).unwrap();
+        assert!(b.contains("$HCTHS,,V*12\r\n"), "{b}");
+    }
+
+    #[test]
+    fn a_configured_talker_is_used_for_every_sentence() {
+        let mut e = Encoder::new(&EncoderConfig {
+            talker: Talker::parse("HE"),
+            ..cfg(10.0, true)
+        });
+        let b = e.on_att(&att(0, "N")).unwrap();
+        for line in b.lines() {
+            assert!(line.starts_with("$HE"), "{line}");
+            let (body, sum) = line[1..].split_once('*').unwrap();
+            let want = body.bytes().fold(0u8, |x, c| x ^ c);
+            assert_eq!(u8::from_str_radix(sum, 16).unwrap(), want, "{line}");
+        }
+        assert_eq!(b.lines().count(), 6, "{b}");
+        for bad in ["", "H", "he", "HEX", "H$"] {
+            assert_eq!(Talker::parse(bad), None, "{bad}");
+        }
     }
 
     #[test]
