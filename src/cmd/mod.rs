@@ -1,9 +1,11 @@
 //! Subcommands and their flags (the public command-line interface).
 
+mod align;
 mod bench;
 mod calibration;
 mod check_config;
 mod demo;
+mod docs;
 mod replay;
 mod run;
 mod sim;
@@ -46,6 +48,14 @@ pub enum Command {
     Bench(bench::Args),
     /// The saved calibration: show it, or reset it.
     Calibration(calibration::Args),
+    /// Level now: with the vehicle still and level, measure the module's
+    /// tilt from the running daemon and store the levelling (and, with
+    /// --heading-deg, the heading offset) in the configuration file.
+    Align(align::Args),
+    /// Print the man page (roff) to stdout.
+    Man(docs::ManArgs),
+    /// Print shell completions to stdout (bash, zsh, fish, elvish, powershell).
+    Completions(docs::CompletionsArgs),
 }
 
 impl Cli {
@@ -69,6 +79,9 @@ pub fn dispatch(cli: Cli) -> Result<(), String> {
         Command::Status(a) => status::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Calibration(a) => calibration::run(a),
+        Command::Align(a) => align::run(a),
+        Command::Man(a) => docs::man(a),
+        Command::Completions(a) => docs::completions(a),
     }
 }
 

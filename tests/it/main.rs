@@ -6,6 +6,7 @@
 // `!(x > 0.0)` is how these tests refuse NaN along with non-positive values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod align;
 mod attitude;
 mod baud_auto;
 mod broad;
@@ -23,6 +24,7 @@ mod config_ranges;
 mod data_safety;
 mod decoder_garbage;
 mod decoder_props;
+mod docs;
 mod end_to_end;
 mod estimator_guard;
 mod fanout;

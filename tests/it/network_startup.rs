@@ -23,7 +23,7 @@ fn nmea_clients_beyond_max_clients_are_closed_at_once() {
         let mut cfg = scenario_config(&Scenario::tumble(), &dir.0.join("imu0"), &dir.0);
         cfg.nmea = Some(NmeaOutput {
             tcp: Some("127.0.0.1:0".parse().unwrap()),
-                udp: None,
+            udp: None,
             encoder: headingd_core::nmea::EncoderConfig {
                 rate_hz: 5.0,
                 declination_known: true,

@@ -107,7 +107,12 @@ fn sentences_follow_the_att_stream_gated_and_rate_limited() {
             } else if a.get("mheading").is_some() {
                 // uncalibrated: nothing a client could take for a heading;
                 // THS says the heading is not valid, and carries none
-                assert_eq!(kinds, ["HCTHS", "HCROT", "IIXDR"], "burst {k} while {}", a["mag_st"]);
+                assert_eq!(
+                    kinds,
+                    ["HCTHS", "HCROT", "IIXDR"],
+                    "burst {k} while {}",
+                    a["mag_st"]
+                );
                 assert_eq!(b[0][1..], ["", "V"], "burst {k}");
             } else {
                 assert_eq!(kinds, ["HCROT", "IIXDR"], "burst {k} while {}", a["mag_st"]);

@@ -67,7 +67,10 @@ fn udp_datagrams_carry_ths_with_the_talker_and_the_offset_the_att_has() {
             .await
             .unwrap();
         let udp = live.daemon.nmea_udp.as_ref().unwrap();
-        assert_eq!(udp.stats.failed.load(std::sync::atomic::Ordering::Relaxed), 0);
+        assert_eq!(
+            udp.stats.failed.load(std::sync::atomic::Ordering::Relaxed),
+            0
+        );
         live.daemon.shutdown().await;
         (att, datagrams)
     });
@@ -89,7 +92,10 @@ fn udp_datagrams_carry_ths_with_the_talker_and_the_offset_the_att_has() {
             let ths = by("HETHS").expect("THS");
             assert_eq!(ths[2], "A", "datagram {k}: {d}");
             let ths_h: f64 = ths[1].parse().unwrap();
-            assert!(angle_diff_deg(hdt, h).abs() <= 0.051 && ths_h == hdt, "{d} vs {h}");
+            assert!(
+                angle_diff_deg(hdt, h).abs() <= 0.051 && ths_h == hdt,
+                "{d} vs {h}"
+            );
             let m: f64 = by("HEHDM").expect("HDM")[1].parse().unwrap();
             assert!(angle_diff_deg(m, support::f(a, "mheading").unwrap()).abs() <= 0.051);
             ths_a += 1;
@@ -129,7 +135,10 @@ print(' '.join(f'{k}={v}' for k, v in sorted(n.items())), 'last_ths', last)\n";
         "pynmeagps refused a sentence: {}{text}",
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(text.contains(&format!("THS={}", count(&datagrams, "THS"))), "{text}");
+    assert!(
+        text.contains(&format!("THS={}", count(&datagrams, "THS"))),
+        "{text}"
+    );
     assert!(text.contains(&format!("HDT={ths_a}")), "{text}");
     println!("pynmeagps parsed every sentence: {}", text.trim());
 }

@@ -55,8 +55,19 @@ fn cargo_deb_packs_binary_unit_rule_config_and_docs() {
         "usr/share/doc/headingd/README.md",
         "usr/share/doc/headingd/LICENSE-MIT",
         "usr/share/doc/headingd/LICENSE-APACHE",
+        "usr/share/bash-completion/completions/headingd",
+        "usr/share/zsh/vendor-completions/_headingd",
+        "usr/share/fish/vendor_completions.d/headingd.fish",
     ] {
         assert!(paths.contains(&want), "{want} not in the package:\n{list}");
+    }
+    // man pages (cargo-deb may gzip them): the command's and each subcommand's
+    for page in ["headingd.1", "headingd-run.1", "headingd-align.1"] {
+        let at = format!("usr/share/man/man1/{page}");
+        assert!(
+            paths.iter().any(|p| p.starts_with(&at)),
+            "{at} not in the package:\n{list}"
+        );
     }
     let ctl = d.0.join("control");
     assert!(Command::new("dpkg-deb")

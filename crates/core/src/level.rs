@@ -118,7 +118,10 @@ mod tests {
         let read = old.apply(&up_at(truth.0, truth.1));
         let new = old.relevelled(&read).unwrap();
         let (r, p) = new.roll_pitch_deg();
-        assert!((r - truth.0).abs() < 1e-9 && (p - truth.1).abs() < 1e-9, "{r} {p}");
+        assert!(
+            (r - truth.0).abs() < 1e-9 && (p - truth.1).abs() < 1e-9,
+            "{r} {p}"
+        );
         assert_eq!(old.relevelled(&Vector3::zeros()), None);
     }
 }

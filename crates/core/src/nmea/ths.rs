@@ -74,8 +74,14 @@ mod tests {
             ths("HC", Some(274.07), Mode::Estimated).unwrap(),
             "$HCTHS,274.1,E*2F\r\n"
         );
-        assert_eq!(ths("HC", Some(1.0), Mode::NotValid).unwrap(), "$HCTHS,,V*12\r\n");
-        assert_eq!(ths("HC", None, Mode::Autonomous).unwrap(), "$HCTHS,,V*12\r\n");
+        assert_eq!(
+            ths("HC", Some(1.0), Mode::NotValid).unwrap(),
+            "$HCTHS,,V*12\r\n"
+        );
+        assert_eq!(
+            ths("HC", None, Mode::Autonomous).unwrap(),
+            "$HCTHS,,V*12\r\n"
+        );
         assert_eq!(ths("HC", Some(f64::NAN), Mode::Autonomous), None);
         assert_eq!(Mode::of("N", true), Mode::Autonomous);
         assert_eq!(Mode::of("P", true), Mode::Estimated);
