@@ -186,8 +186,40 @@ impl View {
                 line("counters", counters.join(", "));
             }
         }
+        if let Some(d) = self.status.as_ref().and_then(dropped_line) {
+            line("dropped", d);
+        }
         out
     }
+}
+
+/// "14 of 500 bytes read: 11 bad checksum, 3 unknown type" from a STATUS
+/// carrying the decoder's counters.
+fn dropped_line(status: &Value) -> Option<String> {
+    let total = status.get("dropped_bytes")?.as_u64()?;
+    let read = status
+        .get("bytes_read")
+        .and_then(Value::as_u64)
+        .unwrap_or(0);
+    let by = status.get("dropped")?.as_object()?;
+    let reasons: Vec<String> = [
+        "bad_header",
+        "unknown_type",
+        "bad_checksum",
+        "bad_length",
+        "malformed",
+    ]
+    .iter()
+    .filter_map(|k| {
+        let n = by.get(*k)?.as_u64()?;
+        (n > 0).then(|| format!("{n} {}", k.replace('_', " ")))
+    })
+    .collect();
+    Some(if reasons.is_empty() {
+        format!("none of {read} bytes read")
+    } else {
+        format!("{total} of {read} bytes read: {}", reasons.join(", "))
+    })
 }
 
 #[cfg(test)]
@@ -231,6 +263,15 @@ mod tests {
         ] {
             assert!(r.contains(want), "missing {want:?} in\n{r}");
         }
+        let mut c = View::default();
+        c.update(&json!({"class":"STATUS","device":"/dev/imu0","state":"streaming","opens":1,
+            "bytes_read":500,"frames":7,"dropped_bytes":14,
+            "dropped":{"bad_header":0,"unknown_type":3,"bad_checksum":11,"bad_length":0,"malformed":0}}));
+        let r = c.report("s", 1.0);
+        assert!(
+            r.contains("dropped      14 of 500 bytes read: 3 unknown type, 11 bad checksum"),
+            "{r}"
+        );
         let mut d = View::default();
         d.update(&json!({"class":"CAL","estimator":"als","state":"calibrated","coverage":0.5,"disturbance":"high"}));
         assert!(

@@ -219,6 +219,14 @@ impl Hub {
         self.send_locked(&outlets, &b);
     }
 
+    /// A STATUS line remembered for clients joining later, not sent now
+    /// (the same state with newer counters).
+    pub fn keep_status(&self, line: &[u8]) {
+        let mut st = lock(&self.status);
+        st.clear();
+        st.extend_from_slice(line);
+    }
+
     /// One record line to every client. Never blocks on a client.
     pub fn send(&self, line: &[u8]) {
         let mut b = Batch::default();

@@ -96,6 +96,8 @@ pub fn run(
         cal_log: Default::default(),
         at_open: Default::default(),
         timing_told: (None, 0, Instant::now()),
+        last_status: None,
+        dropped_told: (0, Instant::now()),
     };
     r.announce();
     loop {
@@ -170,7 +172,16 @@ struct Reader<'a> {
     at_open: (u64, headingd_core::protocol::counters::DecodeCounters),
     /// The measured rate and lost cycles STATUS last carried, and when.
     timing_told: (Option<f64>, u64, Instant),
+    /// The last STATUS announced (its state, error and time), and the
+    /// dropped bytes the last one sent to clients carried, and when.
+    last_status: Option<Status>,
+    dropped_told: (u64, Instant),
 }
+
+/// Least time between STATUS records sent to connected clients only because
+/// more bytes were dropped (a client connecting gets the counters of the
+/// last read whenever it connects).
+const DROPPED_REPORT_INTERVAL: Duration = Duration::from_secs(10);
 
 /// Least time between STATUS records sent only because more cycles were
 /// lost.
@@ -199,9 +210,13 @@ impl Reader<'_> {
             s.lost_cycles = Some(tb.lost_cycles());
         }
         self.timing_told = (tb.rate_hz(), tb.lost_cycles(), Instant::now());
-        let mut buf = Vec::with_capacity(160);
+        let decode = self.pipeline.counters().decode;
+        s.set_counters(Stats::get(&self.out.stats.bytes_read), &decode);
+        self.dropped_told = (decode.dropped_bytes(), Instant::now());
+        let mut buf = Vec::with_capacity(320);
         s.write_json(&mut buf);
         self.out.hub.send_status(&buf);
+        self.last_status = Some(s.clone());
         Stats::add(&self.out.stats.status_changes, 1);
         tracing::info!(
             device = %self.cfg.device_path.display(),
@@ -211,6 +226,50 @@ impl Reader<'_> {
         );
         let text = self.status_text();
         self.notifier.status_now(&text);
+    }
+
+    /// After a read: the STATUS a client connecting now gets carries the
+    /// counters as of this read; connected clients get a STATUS when more
+    /// bytes were dropped, at most every [`DROPPED_REPORT_INTERVAL`].
+    fn refresh_counters(&mut self, now: Instant) {
+        let decode = self.pipeline.counters().decode;
+        let dropped = decode.dropped_bytes();
+        let (told, at) = self.dropped_told;
+        if dropped != told && now.duration_since(at) >= DROPPED_REPORT_INTERVAL {
+            let d = &decode;
+            tracing::info!(
+                dropped_bytes = dropped,
+                bad_header = d.bad_header,
+                unknown_type = d.unknown_type,
+                bad_checksum = d.bad_checksum,
+                bad_length = d.bad_length,
+                malformed = d.malformed,
+                "bytes dropped on the line"
+            );
+            self.flush();
+            self.dropped_told = (dropped, now);
+            self.publish_counters(true);
+        } else {
+            self.publish_counters(false);
+        }
+    }
+
+    /// The last STATUS with today's counters: sent to every client, or
+    /// only kept for clients connecting later.
+    fn publish_counters(&mut self, send: bool) {
+        let Some(mut s) = self.last_status.clone() else {
+            return;
+        };
+        let decode = self.pipeline.counters().decode;
+        s.set_counters(Stats::get(&self.out.stats.bytes_read), &decode);
+        let mut buf = Vec::with_capacity(320);
+        s.write_json(&mut buf);
+        if send {
+            self.out.hub.send_status(&buf);
+            Stats::add(&self.out.stats.status_changes, 1);
+        } else {
+            self.out.hub.keep_status(&buf);
+        }
     }
 
     /// Called once per loop turn: the loop made progress or is waiting on
@@ -456,6 +515,7 @@ impl Reader<'_> {
                     }
                     self.check_timing(now);
                     self.encode(&mut records);
+                    self.refresh_counters(now);
                     streaming = true;
                     if due.is_none() && !self.batch.is_empty() && !window.is_zero() {
                         due = Some(now + window);

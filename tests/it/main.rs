@@ -33,6 +33,7 @@ mod golden;
 mod gpsd;
 mod gpsd_json;
 mod layout;
+mod live_counters;
 mod mounting;
 mod mqtt;
 mod network_startup;

@@ -70,6 +70,49 @@ pub struct Status {
     /// started (streams without module time, once the rate is measured).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lost_cycles: Option<u64>,
+    /// Bytes read from the device since the daemon started.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bytes_read: Option<u64>,
+    /// Frames decoded since the daemon started.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frames: Option<u64>,
+    /// Bytes the decoder dropped since the daemon started.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dropped_bytes: Option<u64>,
+    /// The same, by reason.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dropped: Option<Dropped>,
+}
+
+/// Bytes dropped by the decoder, by reason (each byte under one reason).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct Dropped {
+    /// No frame could start there (not a sync byte): often the wrong baud rate.
+    pub bad_header: u64,
+    /// A frame start followed by a type this daemon does not know or use.
+    pub unknown_type: u64,
+    /// A candidate frame whose checksum did not match: line noise.
+    pub bad_checksum: u64,
+    /// A candidate frame of impossible length.
+    pub bad_length: u64,
+    /// A checked frame that did not hold what its type says.
+    pub malformed: u64,
+}
+
+impl Status {
+    /// Sets the decoder's counters and the bytes read.
+    pub fn set_counters(&mut self, bytes_read: u64, c: &crate::protocol::DecodeCounters) {
+        self.bytes_read = Some(bytes_read);
+        self.frames = Some(c.frames);
+        self.dropped_bytes = Some(c.dropped_bytes());
+        self.dropped = Some(Dropped {
+            bad_header: c.bad_header,
+            unknown_type: c.unknown_type,
+            bad_checksum: c.bad_checksum,
+            bad_length: c.bad_length,
+            malformed: c.malformed,
+        });
+    }
 }
 
 impl Status {
@@ -85,6 +128,10 @@ impl Status {
             heading_note: None,
             measured_rate_hz: None,
             lost_cycles: None,
+            bytes_read: None,
+            frames: None,
+            dropped_bytes: None,
+            dropped: None,
         }
     }
 
@@ -116,5 +163,23 @@ mod tests {
         let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
         assert_eq!(v["state"], "stale");
         assert_eq!(v["error"], "gone");
+        let c = crate::protocol::DecodeCounters {
+            frames: 7,
+            bad_checksum: 11,
+            unknown_type: 3,
+            ..Default::default()
+        };
+        s.set_counters(500, &c);
+        out.clear();
+        s.write_json(&mut out);
+        let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+        assert_eq!(
+            (v["bytes_read"].as_u64(), v["frames"].as_u64()),
+            (Some(500), Some(7))
+        );
+        assert_eq!(v["dropped_bytes"], 14);
+        assert_eq!(v["dropped"]["bad_checksum"], 11);
+        assert_eq!(v["dropped"]["unknown_type"], 3);
+        assert_eq!(v["dropped"]["bad_header"], 0);
     }
 }
