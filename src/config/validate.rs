@@ -292,6 +292,42 @@ mod tests {
     use super::*;
 
     #[test]
+    fn nmea_udp_talker_levelling_and_offset_are_checked_by_name() {
+        let raw = parse(
+            "[device]\nlevel_roll_deg = -2.5\nlevel_pitch_deg = 1.0\nheading_offset_deg = 3.0\n\
+             [output]\nnmea_udp = \"192.168.1.255:10110\"\nnmea_talker = \"HE\"\n",
+            "t.toml",
+        )
+        .unwrap();
+        let c = validate(&raw).unwrap();
+        let n = c.nmea.unwrap();
+        assert_eq!(
+            (n.tcp, n.udp),
+            (None, Some("192.168.1.255:10110".parse().unwrap()))
+        );
+        assert_eq!(n.encoder.talker.unwrap().as_str(), "HE");
+        assert_eq!(c.core.level.roll_pitch_deg(), (-2.5, 1.0));
+        assert_eq!(c.core.heading_offset_deg, 3.0);
+        // neither address: no NMEA at all
+        assert_eq!(validate(&RawConfig::default()).unwrap().nmea, None);
+        let raw = parse(
+            "[device]\nlevel_pitch_deg = 95\nheading_offset_deg = 400\n\
+             [output]\nnmea_udp = \"broadcast\"\nnmea_talker = \"he\"\n",
+            "t.toml",
+        )
+        .unwrap();
+        let e = validate(&raw).unwrap_err().0;
+        for key in [
+            "device.level_pitch_deg",
+            "device.heading_offset_deg",
+            "output.nmea_udp",
+            "output.nmea_talker",
+        ] {
+            assert!(e.contains(key), "{key} not named in {e}");
+        }
+    }
+
+    #[test]
     fn a_location_gives_the_field_unit_and_the_expected_dip() {
         let raw = parse("[location]\nlat = 45.75\nlon = 126.63\n", "t.toml").unwrap();
         let c = validate(&raw).unwrap();
