@@ -71,14 +71,32 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             gid
         }
     };
-    let nmea_addr = o.nmea_tcp.as_deref().and_then(|a| match a.parse::<std::net::SocketAddr>() {
-        Ok(addr) => Some(addr),
-        Err(_) => {
-            p.0.push(format!(
-                "output.nmea_tcp: must be an address and port such as \"127.0.0.1:10110\" (got \"{a}\")"
-            ));
-            None
-        }
+    let mut nmea_address = |key: &str, text: Option<&str>, example: &str| {
+        text.and_then(|a| match a.parse::<std::net::SocketAddr>() {
+            Ok(addr) => Some(addr),
+            Err(_) => {
+                p.0.push(format!(
+                    "{key}: must be an address and port such as \"{example}\" (got \"{a}\")"
+                ));
+                None
+            }
+        })
+    };
+    let nmea_tcp = nmea_address("output.nmea_tcp", o.nmea_tcp.as_deref(), "127.0.0.1:10110");
+    let nmea_udp = nmea_address(
+        "output.nmea_udp",
+        o.nmea_udp.as_deref(),
+        "192.168.1.255:10110",
+    );
+    let talker = o.nmea_talker.as_deref().map(|t| {
+        let parsed = headingd_core::nmea::Talker::parse(t);
+        p.check(
+            parsed.is_some(),
+            "output.nmea_talker",
+            "two upper-case letters or digits such as \"HC\"",
+            format!("\"{t}\""),
+        );
+        parsed
     });
     let h = &raw.heading;
     let l = &raw.location;
@@ -236,6 +254,8 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             },
             protocol,
             mounting: mounting.unwrap_or_default(),
+            level: headingd_core::level::Level::new(d.level_roll_deg, d.level_pitch_deg),
+            heading_offset_deg: d.heading_offset_deg,
             location,
             declination_set: h.declination_deg.is_some(),
         },
@@ -247,11 +267,13 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             batch: std::time::Duration::from_secs_f64(o.batch_ms / 1000.0),
         },
         baud_auto: d.baud == RawBaud::Auto,
-        nmea: nmea_addr.map(|addr| crate::config::NmeaOutput {
-            addr,
+        nmea: (nmea_tcp.is_some() || nmea_udp.is_some()).then(|| crate::config::NmeaOutput {
+            tcp: nmea_tcp,
+            udp: nmea_udp,
             encoder: headingd_core::nmea::EncoderConfig {
                 rate_hz: o.nmea_rate_hz,
                 declination_known: location.is_some() || h.declination_deg.is_some(),
+                talker: talker.flatten(),
             },
         }),
         witmotion_setup: setup,
@@ -268,6 +290,42 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
 mod tests {
     use super::super::parse;
     use super::*;
+
+    #[test]
+    fn nmea_udp_talker_levelling_and_offset_are_checked_by_name() {
+        let raw = parse(
+            "[device]\nlevel_roll_deg = -2.5\nlevel_pitch_deg = 1.0\nheading_offset_deg = 3.0\n\
+             [output]\nnmea_udp = \"192.168.1.255:10110\"\nnmea_talker = \"HE\"\n",
+            "t.toml",
+        )
+        .unwrap();
+        let c = validate(&raw).unwrap();
+        let n = c.nmea.unwrap();
+        assert_eq!(
+            (n.tcp, n.udp),
+            (None, Some("192.168.1.255:10110".parse().unwrap()))
+        );
+        assert_eq!(n.encoder.talker.unwrap().as_str(), "HE");
+        assert_eq!(c.core.level.roll_pitch_deg(), (-2.5, 1.0));
+        assert_eq!(c.core.heading_offset_deg, 3.0);
+        // neither address: no NMEA at all
+        assert_eq!(validate(&RawConfig::default()).unwrap().nmea, None);
+        let raw = parse(
+            "[device]\nlevel_pitch_deg = 95\nheading_offset_deg = 400\n\
+             [output]\nnmea_udp = \"broadcast\"\nnmea_talker = \"he\"\n",
+            "t.toml",
+        )
+        .unwrap();
+        let e = validate(&raw).unwrap_err().0;
+        for key in [
+            "device.level_pitch_deg",
+            "device.heading_offset_deg",
+            "output.nmea_udp",
+            "output.nmea_talker",
+        ] {
+            assert!(e.contains(key), "{key} not named in {e}");
+        }
+    }
 
     #[test]
     fn a_location_gives_the_field_unit_and_the_expected_dip() {
