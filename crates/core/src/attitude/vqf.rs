@@ -341,7 +341,11 @@ impl VqfAhrs {
             v.f.update_mag([m.x, m.y, m.z]);
             self.had_mag = true;
         }
-        self.was_trusted = inp.mag_trusted && inp.mag.is_some();
+        // a field withheld (flagged disturbed) leaves the trust as it was:
+        // the end of a disturbance is no newly trusted calibration
+        if inp.mag.is_some() {
+            self.was_trusted = inp.mag_trusted;
+        }
         let r = rotation(v.f.quat_9d());
         self.rate_dps = -(r * w).z.to_degrees();
         let (h, pitch, roll) = heading_pitch_roll_deg(&r);

@@ -113,7 +113,7 @@ impl Default for CalibratorConfig {
             rls: RlsSettings::default(),
             als: AlsSettings::default(),
             noise_counts: None,
-            n_bound_deg: 1.0,
+            n_bound_deg: 3.0,
             prior: None,
             gate_pct: 15.0,
             disturbance: DisturbanceConfig::default(),
@@ -180,8 +180,13 @@ pub struct Quality {
     pub stage: Option<Stage>,
     /// Predicted heading error from the calibration, 1σ, degrees.
     pub heading_sigma_deg: Option<f64>,
+    /// Its part that more data would shrink (the fit's own spread), 1σ,
+    /// degrees.
+    pub heading_sigma_fit_deg: Option<f64>,
     /// RMS relative misfit of the learned samples to the fitted model.
     pub model_misfit: Option<f64>,
+    /// The part of it the full model leaves too.
+    pub misfit_floor: Option<f64>,
     /// Noise σ per axis in use, counts.
     pub noise_counts: Option<[f64; 3]>,
     /// The disturbance test's judgement.
@@ -218,8 +223,12 @@ pub struct Calibrator {
     learned_at_tick: u64,
     stage: Option<Stage>,
     sigma_deg: Option<f64>,
+    /// The fit's own spread, the part of `sigma_deg` more data shrink.
+    sigma_fit_deg: Option<f64>,
     /// Misfit of the fit in use (relative, RMS).
     misfit: Option<f64>,
+    /// The part of it no stage removes.
+    misfit_floor: Option<f64>,
     /// The calibration served is one the data determined (or one given or
     /// restored), not the uncorrected stand-in.
     determined: bool,
@@ -276,7 +285,9 @@ impl Calibrator {
             learned_at_tick: 0,
             stage: None,
             sigma_deg: None,
+            sigma_fit_deg: None,
             misfit: None,
+            misfit_floor: None,
             determined,
             given: determined,
             noise: NoiseEstimator::default(),
@@ -461,7 +472,9 @@ impl Calibrator {
                         self.current = Some(s.calibration);
                         self.stage = Some(s.stage);
                         self.sigma_deg = Some(s.sigma_deg);
+                        self.sigma_fit_deg = Some(s.sigma_fit_deg);
                         self.misfit = Some(s.misfit);
+                        self.misfit_floor = Some(s.misfit_floor);
                         if !self.determined {
                             // the misfit so far measured the stand-in
                             self.misfit_sq = None;
@@ -503,9 +516,7 @@ impl Calibrator {
             Engine::Rls(_) => judge_rls(&self.cfg, &self.quality()),
             Engine::Als(_) => {
                 self.determined
-                    && self
-                        .sigma_deg
-                        .is_some_and(|s| 2.0 * s <= self.cfg.n_bound_deg)
+                    && trusted_als(self.sigma_deg, self.sigma_fit_deg, &self.cfg, self.trusted)
             }
             // the user vouches for a calibration given as it is
             Engine::Fixed => true,
@@ -576,7 +587,9 @@ impl Calibrator {
             change_deg: self.change_deg,
             stage: self.stage,
             heading_sigma_deg: self.sigma_deg,
+            heading_sigma_fit_deg: self.sigma_fit_deg,
             model_misfit: self.misfit,
+            misfit_floor: self.misfit_floor,
             noise_counts: self.noise_var().map(|v| v.map(f64::sqrt)),
             disturbance: self.detector.state(),
         }
@@ -595,6 +608,7 @@ impl Calibrator {
             calibration: self.current.as_ref().map(state::SavedCalibration::of),
             stage: self.stage,
             sigma_deg: self.sigma_deg.filter(|s| s.is_finite()),
+            sigma_fit_deg: self.sigma_fit_deg.filter(|s| s.is_finite()),
             misfit: self.misfit.filter(|m| m.is_finite()),
             trusted: self.trusted,
             engine: match &self.engine {
@@ -686,6 +700,7 @@ impl Calibrator {
         self.learned_at_tick = st.counters.learned;
         self.stage = st.stage;
         self.sigma_deg = st.sigma_deg;
+        self.sigma_fit_deg = st.sigma_fit_deg.or(st.sigma_deg);
         self.misfit = st.misfit;
         self.determined = current.is_some();
         self.given = current.is_some();
@@ -757,6 +772,34 @@ pub fn plausible_shape(c: &Calibration) -> bool {
 pub fn plausible(c: &Calibration, field: f64) -> bool {
     offset_within_field(c, field) && plausible_shape(c)
 }
+
+/// The fit's own spread (95 %, degrees) must be under this for "N",
+/// whatever the bound: the calibration has converged, and what is left of
+/// the predicted error is what the sensor's misfit costs, which more data
+/// would not shrink.
+pub const CONVERGED_DEG: f64 = 1.0;
+
+/// The `als` rule for "N": the predicted heading error `sigma_deg` (1σ:
+/// the fit's spread and the misfit the sensor shows), as a 95 % bound, is
+/// under `n_bound_deg`, and the fit's own spread `sigma_fit_deg` under
+/// [`CONVERGED_DEG`].
+/// Once met, the rule is kept until the figures exceed its limits by
+/// [`HOLD_FACTOR`] (they follow the vehicle's attitude and wander).
+pub fn trusted_als(
+    sigma_deg: Option<f64>,
+    sigma_fit_deg: Option<f64>,
+    cfg: &CalibratorConfig,
+    was_trusted: bool,
+) -> bool {
+    let k = if was_trusted { HOLD_FACTOR } else { 1.0 };
+    let fit = sigma_fit_deg.or(sigma_deg);
+    sigma_deg.is_some_and(|s| 2.0 * s <= k * cfg.n_bound_deg)
+        && fit.is_some_and(|s| 2.0 * s <= k * CONVERGED_DEG.min(cfg.n_bound_deg))
+}
+
+/// How far past the "N" rule's limits a trusted calibration may go before
+/// it is "C" again.
+pub const HOLD_FACTOR: f64 = 1.5;
 
 /// The `rls` rule for "N": a valid calibration, enough of the sphere seen,
 /// a small misfit, and no direction moved over the stability window.

@@ -39,6 +39,10 @@ pub struct CalState {
     pub stage: Option<Stage>,
     /// The predicted heading error from the calibration, 1σ, degrees.
     pub sigma_deg: Option<f64>,
+    /// The part of `sigma_deg` more data would shrink (the fit's own
+    /// spread), 1σ, degrees; absent in older files (then `sigma_deg`).
+    #[serde(default)]
+    pub sigma_fit_deg: Option<f64>,
     /// RMS relative misfit of the fit in use (absent in older files).
     #[serde(default)]
     pub misfit: Option<f64>,

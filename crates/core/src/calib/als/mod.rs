@@ -28,7 +28,8 @@ pub struct AlsSettings {
     pub forgetting: f64,
     /// Samples learned per cell of raw space before more are duplicates.
     pub duplicate_cap: u32,
-    /// Heading error (radians) per unit of relative model misfit.
+    /// Heading error (radians) per unit of the stage's relative misfit
+    /// that the full model explains (a shape the stage leaves out).
     pub model_gain: f64,
     /// What is assumed before the data say otherwise.
     pub prior: Prior,
@@ -39,7 +40,7 @@ impl Default for AlsSettings {
         AlsSettings {
             forgetting: 1.0,
             duplicate_cap: 32,
-            model_gain: 2.0,
+            model_gain: 6.0,
             prior: Prior::default(),
         }
     }
@@ -55,9 +56,19 @@ pub struct Solution {
     /// Predicted heading error from the calibration alone, degrees (1σ):
     /// the posterior's spread and the stage's misfit combined.
     pub sigma_deg: f64,
+    /// The posterior's spread alone, degrees (1σ): what more data would
+    /// shrink (the misfit's share stays whatever the sensor shows).
+    pub sigma_fit_deg: f64,
     /// RMS relative misfit of the learned samples to the stage's fit.
     pub misfit: f64,
+    /// The part of it the full model leaves too (no stage removes it).
+    pub misfit_floor: f64,
 }
+
+/// Heading error (radians) per unit of the relative misfit no stage
+/// removes: a radial misfit of that size, with as much across, turns the
+/// horizontal field by about as much.
+pub const FLOOR_GAIN: f64 = 1.0;
 
 /// Staged adjusted least squares: running moment sums of the learned samples, a fit per stage, and the stage that best predicts samples it has not seen.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -152,12 +163,23 @@ impl StagedAls {
         let sigma_cov_deg = map.as_ref().map_or(f64::INFINITY, |m| {
             heading_sigma_deg(&f.u, &m.cov, scale, field, up, &b)
         });
-        let sigma_model_deg = (self.settings.model_gain * f.model_misfit).to_degrees();
+        // What the full model cannot explain either is the sensor's and the
+        // room's (no ellipsoid removes it): it costs heading about its own
+        // size. What the stage leaves out beyond that is a shape it lacks.
+        let floor = map
+            .as_ref()
+            .map_or(0.0, |m| m.model_misfit.min(f.model_misfit));
+        let shape = (f.model_misfit.powi(2) - floor.powi(2)).max(0.0).sqrt();
+        let sigma_model_deg = (FLOOR_GAIN * floor)
+            .hypot(self.settings.model_gain * shape)
+            .to_degrees();
         Some(Solution {
             stage,
             calibration,
             sigma_deg: sigma_cov_deg.hypot(sigma_model_deg),
+            sigma_fit_deg: sigma_cov_deg,
             misfit: f.model_misfit,
+            misfit_floor: floor,
         })
     }
 
