@@ -269,7 +269,15 @@ impl Pipeline {
         if let Some(a) = &s.accel_g {
             att.set_accel_g(a);
         }
-        if let Some(t) = self.attitude.update(s, mag.as_ref(), status, dt_s) {
+        // the attitude holds the field back only when it is flagged against
+        // a calibration vouched for; before that the flag may be the fit's
+        let for_attitude = match status {
+            MagStatus::Low | MagStatus::High if !self.calibrator.field_vouched() => {
+                MagStatus::Calibrating
+            }
+            other => other,
+        };
+        if let Some(t) = self.attitude.update(s, mag.as_ref(), for_attitude, dt_s) {
             let a = t.attitude;
             let true_h = a
                 .mheading_deg

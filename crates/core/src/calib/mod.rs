@@ -355,15 +355,22 @@ impl Calibrator {
                 .and_then(|a| crate::geometry::heading_deg(a, &b))
                 .map(|x| x.1)
         });
+        // the field is judged from the first fit the data determine (or
+        // one given or restored) ...
         let armed = match self.engine {
             Engine::Rls(_) => self.trusted,
-            // with a calibration given or restored the field is known from
-            // the start; a fit of its own arms the test once it is trusted
-            Engine::Als(_) => self.trusted || self.given,
+            Engine::Als(_) => self.trusted || self.given || self.determined,
             Engine::Fixed => true,
+        };
+        // ... but until the fit is trusted it may itself be what is off:
+        // what it flags is still learned from
+        let gating = match self.engine {
+            Engine::Als(_) => self.trusted || self.given,
+            _ => armed,
         };
         let margin = self.disturbance_margin();
         let dist = self.detector.update(&margin, armed, ratio, dip);
+        let refused = dist != Disturbance::None && gating;
         match &mut self.engine {
             _ if self.fixed => {}
             Engine::Rls(r) => {
@@ -379,12 +386,12 @@ impl Calibrator {
                 }
             }
             Engine::Als(a) => {
-                if dist == Disturbance::None {
+                if !refused {
                     a.observe(raw, field);
                 }
-                if dist != Disturbance::None {
+                if refused {
                     self.counters.rejected_disturbance += 1;
-                } else if armed && ((ratio - 1.0) * 100.0).abs() > self.cfg.gate_pct {
+                } else if gating && ((ratio - 1.0) * 100.0).abs() > self.cfg.gate_pct {
                     self.counters.rejected_magnitude += 1;
                 } else if self.coverage.count(&h) >= a.settings.duplicate_cap {
                     self.counters.rejected_duplicate += 1;
@@ -512,6 +519,7 @@ impl Calibrator {
             self.coverage_ticks = 0;
             self.coverage_fraction = self.coverage.fraction(|h| cur.apply(&(h * scale)));
         }
+        let was_trusted = self.trusted;
         self.trusted = match self.engine {
             Engine::Rls(_) => judge_rls(&self.cfg, &self.quality()),
             Engine::Als(_) => {
@@ -521,6 +529,11 @@ impl Calibrator {
             // the user vouches for a calibration given as it is
             Engine::Fixed => true,
         };
+        if self.trusted && !was_trusted && !self.given {
+            // what the test learned so far (the dip, a disturbance under
+            // way) was judged against fits not yet trusted
+            self.detector = Detector::expecting(self.cfg.expected_dip_deg);
+        }
     }
 
     /// The calibration in use, if any.
@@ -532,6 +545,13 @@ impl Calibrator {
     /// given or restored (not the uncorrected stand-in).
     pub fn determined(&self) -> bool {
         self.determined
+    }
+
+    /// Whether a disturbance flagged now is judged against a field the
+    /// calibrator vouches for (its fit is trusted, or the calibration was
+    /// given or restored); before that the fit itself may be what is off.
+    pub fn field_vouched(&self) -> bool {
+        self.fixed || self.given || self.trusted
     }
 
     /// The bound "N" promises, 95 %, degrees.
