@@ -24,6 +24,7 @@ pub mod disturbance;
 pub mod ellipsoid;
 pub mod model;
 pub mod noise;
+pub mod relearn;
 pub mod rls;
 pub mod state;
 pub mod uncertainty;
@@ -165,6 +166,10 @@ pub struct CalCounters {
     pub rejected_disturbance: u64,
     /// Estimator results refused as a calibration (kept the last good one).
     pub unusable_fits: u64,
+    /// Calibrations replaced by one learnt after a lasting change of the
+    /// field ([`relearn`]).
+    #[serde(default)]
+    pub relearned: u64,
 }
 
 /// The figures behind the state, for the CAL record.
@@ -244,6 +249,10 @@ pub struct Calibrator {
     up: Vector3<f64>,
     /// A calibration given from outside: nothing is learned, it is trusted.
     fixed: bool,
+    /// Learning the field of a change while it is flagged ([`relearn`]).
+    challenger: Option<relearn::Challenger>,
+    /// The calibration a re-learnt one replaced.
+    previous: Option<Calibration>,
 }
 
 /// No calibration is published before the samples have reached this many
@@ -297,6 +306,8 @@ impl Calibrator {
             counters: CalCounters::default(),
             up: Vector3::z(),
             fixed: false,
+            challenger: None,
+            previous: None,
         }
     }
 
@@ -386,6 +397,14 @@ impl Calibrator {
                 }
             }
             Engine::Als(a) => {
+                if dist != Disturbance::None {
+                    // a change that lasts is learned on the side
+                    self.challenger
+                        .get_or_insert_with(|| relearn::Challenger::new(a.settings, time))
+                        .learn(raw, &h, field, time);
+                } else if self.challenger.as_ref().is_some_and(|c| c.gone(time)) {
+                    self.challenger = None;
+                }
                 if !refused {
                     a.observe(raw, field);
                 }
@@ -494,6 +513,7 @@ impl Calibrator {
                 }
             }
         }
+        self.challenge(time, raw, &var);
         let Some(cur) = self.current else { return };
         self.history.push_back((time, cur));
         let window = self.cfg.stability_window_s;
@@ -536,6 +556,52 @@ impl Calibrator {
         }
     }
 
+    /// Once a second: replaces the calibration by the challenger's when
+    /// the change it learned has lasted and is determined.
+    fn challenge(&mut self, time: Timestamp, raw: &Vector3<f64>, var: &[f64; 3]) {
+        let (Engine::Als(a), Some(ch)) = (&mut self.engine, &mut self.challenger) else {
+            return;
+        };
+        let scale = self.scale.unwrap_or(1.0);
+        let field = self.cfg.field_strength;
+        let Some(s) = ch.verdict(var, scale, field, self.cfg.n_bound_deg, &self.up, raw, time)
+        else {
+            return;
+        };
+        let Some(ch) = self.challenger.take() else {
+            return;
+        };
+        let (als, coverage) = ch.into_parts();
+        *a = als;
+        self.coverage = coverage;
+        self.coverage_points = 0;
+        self.previous = self.current;
+        self.current = Some(s.calibration);
+        self.stage = Some(s.stage);
+        self.sigma_deg = Some(s.sigma_deg);
+        self.sigma_fit_deg = Some(s.sigma_fit_deg);
+        self.misfit = Some(s.misfit);
+        self.misfit_floor = Some(s.misfit_floor);
+        self.determined = true;
+        self.given = false;
+        self.trusted = false;
+        self.misfit_sq = None;
+        self.history.clear();
+        self.learned_at_tick = self.counters.learned;
+        self.detector = Detector::expecting(self.cfg.expected_dip_deg);
+        self.counters.relearned += 1;
+    }
+
+    /// The calibration a re-learnt one replaced, if any.
+    pub fn previous(&self) -> Option<&Calibration> {
+        self.previous.as_ref()
+    }
+
+    /// Whether a change of the field is being learned on the side.
+    pub fn relearning(&self) -> bool {
+        self.challenger.is_some()
+    }
+
     /// The calibration in use, if any.
     pub fn current(&self) -> Option<&Calibration> {
         self.current.as_ref()
@@ -574,7 +640,8 @@ impl Calibrator {
     fn disturbance_margin(&self) -> DisturbanceConfig {
         let mut d = self.cfg.disturbance;
         if let Some(m) = self.misfit {
-            d.magnitude_pct = d.magnitude_pct.max(MISFIT_MARGIN * 100.0 * m);
+            let widened = (MISFIT_MARGIN * 100.0 * m).min(MAX_WIDENED_PCT);
+            d.magnitude_pct = d.magnitude_pct.max(widened);
         }
         d
     }
@@ -752,6 +819,9 @@ pub const MAX_AXIS_RATIO: f64 = 2.0;
 pub const ADOPT_BOUND_DEG: f64 = 60.0;
 /// Disturbance margin per unit of relative misfit of the fit in use.
 const MISFIT_MARGIN: f64 = 6.5;
+/// The misfit widens the margin to at most this, % of the field: a fit
+/// that bad has learned two fields (a change), not one noisy one.
+const MAX_WIDENED_PCT: f64 = 20.0;
 
 /// Share of the direction bins the samples must reach, with the fit, for
 /// an offset beyond the field to be believed (a vehicle's hard iron can be

@@ -255,3 +255,99 @@ fn fixed_serves_the_given_calibration_and_watches_the_field_from_the_start() {
     c.update(&(Vector3::z() * 700.0 + given.h0), None, t);
     assert_eq!(c.status(), MagStatus::High);
 }
+
+/// Raw readings over every direction (a tumble), 10 per second from
+/// `t0_s`, with the hard iron `h0`, and a little deterministic dither.
+fn tumble(h0: &Vector3<f64>, t0_s: f64, n: usize) -> Vec<(Vector3<f64>, Timestamp)> {
+    spiral(n)
+        .enumerate()
+        .map(|(i, u)| {
+            let k = i as f64;
+            let d = Vector3::new((k * 1.3).sin(), (k * 0.7).cos(), (k * 2.9).sin());
+            let t = Timestamp(((t0_s + k * 0.1) * 1e6) as i64);
+            (u * 500.0 + h0 + d, t)
+        })
+        .collect()
+}
+
+fn relearning_calibrator() -> (Calibrator, Calibration) {
+    let mut c = Calibrator::new(CalibratorConfig {
+        noise_counts: Some(1.0),
+        ..cfg(EstimatorKind::Als, 1.0)
+    });
+    for (v, t) in tumble(&Vector3::new(120.0, -80.0, 40.0), 0.0, 600) {
+        c.update(&v, None, t);
+    }
+    assert_eq!(c.status(), MagStatus::Normal, "{:?}", c.quality());
+    let old = *c.current().unwrap();
+    (c, old)
+}
+
+#[test]
+fn a_lasting_change_of_hard_iron_is_flagged_then_relearned() {
+    let (mut c, old) = relearning_calibrator();
+    let h0 = Vector3::new(370.0, -280.0, 140.0);
+    let mut flagged = 0;
+    let mut old_kept_s: f64 = 0.0;
+    let probes: Vec<_> = spiral(20).map(|u| u * 500.0 + h0).collect();
+    for (v, t) in tumble(&h0, 60.0, 900) {
+        c.update(&v, None, t);
+        flagged += usize::from(matches!(c.status(), MagStatus::Low | MagStatus::High));
+        let cur = c.current().unwrap();
+        if c.counters().relearned == 0 && cur.max_direction_change_deg(&old, &probes) < 1.0 {
+            // kept until the next sample at least
+            old_kept_s = t.as_secs_f64() + 0.1 - 60.0;
+        }
+    }
+    // flagged first, the old calibration kept while the change might go away
+    assert!(flagged >= 50, "{flagged} samples flagged");
+    assert!(
+        old_kept_s >= relearn::MIN_LASTING_S - 1e-6,
+        "old kept {old_kept_s:.1} s"
+    );
+    // then learned: the new field fits, the old one is remembered
+    assert_eq!(c.counters().relearned, 1);
+    let prev = c.previous().unwrap();
+    assert!((prev.h0 - old.h0).norm() < 0.1, "{prev:?} vs {old:?}");
+    let cal = c.current().unwrap();
+    for (v, _) in tumble(&h0, 0.0, 50) {
+        let r = cal.apply(&v).norm();
+        assert!((r - 1.0).abs() < 0.01, "|B| = {r}");
+    }
+}
+
+#[test]
+fn a_passing_change_is_flagged_and_not_learned() {
+    let (mut c, old) = relearning_calibrator();
+    let mut flagged = 0;
+    // five seconds with a magnet near, then gone
+    for (v, t) in tumble(&Vector3::new(370.0, -280.0, 140.0), 60.0, 50) {
+        c.update(&v, None, t);
+        flagged += usize::from(matches!(c.status(), MagStatus::Low | MagStatus::High));
+    }
+    for (v, t) in tumble(&Vector3::new(120.0, -80.0, 40.0), 65.0, 400) {
+        c.update(&v, None, t);
+    }
+    assert!(flagged >= 25, "{flagged} samples flagged");
+    assert_eq!(c.counters().relearned, 0);
+    assert!(!c.relearning());
+    let moved = c.current().unwrap().max_direction_change_deg(
+        &old,
+        &[Vector3::new(500.0, 0.0, 0.0) + Vector3::new(120.0, -80.0, 40.0)],
+    );
+    assert!(moved < 1.0, "calibration turned {moved:.2}°");
+}
+
+#[test]
+fn normal_needs_a_converged_fit_and_the_misfit_within_the_bound() {
+    let c = CalibratorConfig::default();
+    assert_eq!(c.n_bound_deg, 3.0);
+    // the misfit a real sensor shows (2σ = 2.4°) within the bound
+    assert!(trusted_als(Some(1.2), Some(0.4), &c, false));
+    // a fit still spread more than 1° (95 %) is not converged
+    assert!(!trusted_als(Some(1.2), Some(0.6), &c, false));
+    // once trusted, kept until half as much again over the limits
+    assert!(trusted_als(Some(1.2), Some(0.6), &c, true));
+    assert!(!trusted_als(Some(2.3), Some(0.4), &c, true));
+    assert!(!trusted_als(None, None, &c, true));
+}

@@ -43,6 +43,7 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>) {
         rejected_duplicate,
         rejected_disturbance,
         unusable_fits,
+        relearned,
     } = counters;
     out.reserve(1024 + device.len());
     let mut t = Tail::new();
@@ -71,6 +72,7 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>) {
         (b",\"rejected_duplicate\":", rejected_duplicate),
         (b",\"rejected_disturbance\":", rejected_disturbance),
         (b",\"unusable_fits\":", unusable_fits),
+        (b",\"relearned\":", relearned),
     ] {
         t.put(key);
         t.uint(*n);
@@ -141,6 +143,7 @@ mod tests {
             rejected_duplicate: rng.next_u64(),
             rejected_disturbance: 0,
             unusable_fits: rng.next_u64() % 3,
+            relearned: rng.next_u64() % 2,
         };
         let mut num = |d: i32| {
             let x = (rng.uniform() - 0.5) * 10f64.powi((rng.next_u64() % 10) as i32 - 4);
