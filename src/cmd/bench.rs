@@ -199,6 +199,10 @@ pub fn run(a: Args) -> Result<(), String> {
             let started = std::time::Instant::now();
             let rows = table::run_all(seeds.max(1));
             print!("{}", table::markdown(&rows, seeds.max(1)));
+            print!(
+                "{}",
+                headingd_lab::accuracy::relearn::markdown(seeds.max(1))
+            );
             if let Some(path) = svg {
                 let sc = Scenario::paper();
                 let rls = run_scenario(&sc, 1, EstimatorKind::Rls, Mode::Tilt, None);

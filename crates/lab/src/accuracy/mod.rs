@@ -6,6 +6,7 @@
 //! scenario's heading error over time.
 
 pub mod attitude;
+pub mod relearn;
 pub mod run;
 pub mod svg;
 pub mod table;

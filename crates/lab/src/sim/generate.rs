@@ -44,7 +44,11 @@ pub fn generate(sc: &Scenario, seed: u64) -> Vec<SimSample> {
             let disturbed = sc.disturbance.filter(|d| t_s >= d.start_s && t_s < d.end_s);
             let field = sc.field_enu * disturbed.map_or(1.0, |d| d.factor);
             let h_body = r.transpose() * field;
-            let raw = sc.m_inv * h_body + sc.h0 + noise3(&mut rng, sc.mag_noise);
+            let added = sc
+                .iron_change
+                .filter(|c| t_s >= c.start_s)
+                .map_or(Vector3::zeros(), |c| c.h0_add);
+            let raw = sc.m_inv * h_body + sc.h0 + added + noise3(&mut rng, sc.mag_noise);
             let counts =
                 (raw * sc.counts_per_unit).map(|v| v.round().clamp(-32768.0, 32767.0) as i16);
             let vibration = Vector3::new(0.3, 0.5, 1.0)

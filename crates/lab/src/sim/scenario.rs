@@ -41,12 +41,22 @@ pub struct Scenario {
     /// A magnetic disturbance: from `start_s` to `end_s` the field is
     /// multiplied by `factor` (a truck alongside, a steel bridge).
     pub disturbance: Option<FieldDisturbance>,
+    /// A lasting change of hard iron (a magnet fixed near the module from
+    /// then on).
+    pub iron_change: Option<IronChange>,
     /// The gyro reports the rate this long ago, s (a module's filter delay;
     /// half a sample is about the mean rate over the preceding period).
     /// Negative: early.
     pub gyro_delay_s: f64,
     /// Time stamp jitter, σ of a Gaussian added to each sample's time, s.
     pub time_jitter_s: f64,
+}
+
+/// From `start_s` on, `h0_add` (raw units) is added to the hard iron.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IronChange {
+    pub start_s: f64,
+    pub h0_add: Vector3<f64>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -62,6 +72,7 @@ pub const NAMES: &[&str] = &[
     "tumble",
     "yaw",
     "disturb",
+    "relearn",
     "drive",
     "drive-rough",
 ];
@@ -88,6 +99,7 @@ impl Scenario {
             start: Timestamp::from_civil(2026, 1, 1, 0, 0, 0, 0).unwrap_or_default(),
             send_time: true,
             disturbance: None,
+            iron_change: None,
             gyro_delay_s: 0.0,
             time_jitter_s: 0.0,
         }
@@ -162,6 +174,20 @@ impl Scenario {
         }
     }
 
+    /// The tumble, 300 s, with a magnet fixed near the module at 120 s: a
+    /// new hard iron of about half the field, for good.
+    pub fn relearn() -> Scenario {
+        Scenario {
+            name: "relearn",
+            duration_s: 300.0,
+            iron_change: Some(IronChange {
+                start_s: 120.0,
+                h0_add: Vector3::new(180.0, -150.0, 100.0),
+            }),
+            ..Scenario::tumble()
+        }
+    }
+
     /// The general case: anisotropic soft iron with off-diagonal terms, a
     /// southern-hemisphere field (inclination about -61°), a tumbling motion.
     pub fn tumble() -> Scenario {
@@ -192,6 +218,7 @@ impl Scenario {
             "tumble" => Some(Scenario::tumble()),
             "yaw" => Some(Scenario::yaw()),
             "disturb" => Some(Scenario::disturb()),
+            "relearn" => Some(Scenario::relearn()),
             "drive" => Some(Scenario::drive()),
             "drive-rough" => Some(Scenario::drive_rough()),
             _ => None,
