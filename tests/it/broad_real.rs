@@ -104,3 +104,23 @@ fn a_given_calibration_flags_the_attached_magnet() {
         100.0 * all
     );
 }
+
+#[test]
+fn a_cold_start_on_slow_rotation_reaches_n_and_n_holds_within_5_degrees() {
+    let Some(t) = trial("04_") else { return };
+    let mut cfg = CoreConfig::default();
+    cfg.attitude.mode = headingd_core::attitude::Mode::Vqf;
+    let row = headingd_lab::broad::status::trial_status(&t, &cfg);
+    let first = row.first_n_s.expect("N reached");
+    assert!(
+        first <= 60.0,
+        "first N {first:.1} s after the movement began"
+    );
+    let n = row.n_err_deg.len();
+    let within = row.n_err_deg.iter().filter(|&&e| e <= 5.0).count();
+    assert!(n > 1000, "{n} N samples");
+    assert!(
+        within as f64 >= 0.99 * n as f64,
+        "{within} of {n} N samples within 5°"
+    );
+}
