@@ -291,7 +291,15 @@ impl Pipeline {
         if let Some(a) = &s.accel_g {
             att.set_accel_g(a);
         }
-        if let Some(t) = self.attitude.update(s, mag.as_ref(), status, dt_s) {
+        // the attitude holds the field back only when it is flagged against
+        // a calibration vouched for; before that the flag may be the fit's
+        let for_attitude = match status {
+            MagStatus::Low | MagStatus::High if !self.calibrator.field_vouched() => {
+                MagStatus::Calibrating
+            }
+            other => other,
+        };
+        if let Some(t) = self.attitude.update(s, mag.as_ref(), for_attitude, dt_s) {
             let mut a = t.attitude;
             let offset = self.cfg.heading_offset_deg;
             if offset != 0.0 {

@@ -24,6 +24,7 @@ pub mod disturbance;
 pub mod ellipsoid;
 pub mod model;
 pub mod noise;
+pub mod relearn;
 pub mod rls;
 pub mod state;
 pub mod uncertainty;
@@ -113,7 +114,7 @@ impl Default for CalibratorConfig {
             rls: RlsSettings::default(),
             als: AlsSettings::default(),
             noise_counts: None,
-            n_bound_deg: 1.0,
+            n_bound_deg: 3.0,
             prior: None,
             gate_pct: 15.0,
             disturbance: DisturbanceConfig::default(),
@@ -165,6 +166,10 @@ pub struct CalCounters {
     pub rejected_disturbance: u64,
     /// Estimator results refused as a calibration (kept the last good one).
     pub unusable_fits: u64,
+    /// Calibrations replaced by one learnt after a lasting change of the
+    /// field ([`relearn`]).
+    #[serde(default)]
+    pub relearned: u64,
 }
 
 /// The figures behind the state, for the CAL record.
@@ -180,8 +185,13 @@ pub struct Quality {
     pub stage: Option<Stage>,
     /// Predicted heading error from the calibration, 1σ, degrees.
     pub heading_sigma_deg: Option<f64>,
+    /// Its part that more data would shrink (the fit's own spread), 1σ,
+    /// degrees.
+    pub heading_sigma_fit_deg: Option<f64>,
     /// RMS relative misfit of the learned samples to the fitted model.
     pub model_misfit: Option<f64>,
+    /// The part of it the full model leaves too.
+    pub misfit_floor: Option<f64>,
     /// Noise σ per axis in use, counts.
     pub noise_counts: Option<[f64; 3]>,
     /// The disturbance test's judgement.
@@ -218,8 +228,12 @@ pub struct Calibrator {
     learned_at_tick: u64,
     stage: Option<Stage>,
     sigma_deg: Option<f64>,
+    /// The fit's own spread, the part of `sigma_deg` more data shrink.
+    sigma_fit_deg: Option<f64>,
     /// Misfit of the fit in use (relative, RMS).
     misfit: Option<f64>,
+    /// The part of it no stage removes.
+    misfit_floor: Option<f64>,
     /// The calibration served is one the data determined (or one given or
     /// restored), not the uncorrected stand-in.
     determined: bool,
@@ -235,6 +249,10 @@ pub struct Calibrator {
     up: Vector3<f64>,
     /// A calibration given from outside: nothing is learned, it is trusted.
     fixed: bool,
+    /// Learning the field of a change while it is flagged ([`relearn`]).
+    challenger: Option<relearn::Challenger>,
+    /// The calibration a re-learnt one replaced.
+    previous: Option<Calibration>,
 }
 
 /// No calibration is published before the samples have reached this many
@@ -276,7 +294,9 @@ impl Calibrator {
             learned_at_tick: 0,
             stage: None,
             sigma_deg: None,
+            sigma_fit_deg: None,
             misfit: None,
+            misfit_floor: None,
             determined,
             given: determined,
             noise: NoiseEstimator::default(),
@@ -286,6 +306,8 @@ impl Calibrator {
             counters: CalCounters::default(),
             up: Vector3::z(),
             fixed: false,
+            challenger: None,
+            previous: None,
         }
     }
 
@@ -344,15 +366,22 @@ impl Calibrator {
                 .and_then(|a| crate::geometry::heading_deg(a, &b))
                 .map(|x| x.1)
         });
+        // the field is judged from the first fit the data determine (or
+        // one given or restored) ...
         let armed = match self.engine {
             Engine::Rls(_) => self.trusted,
-            // with a calibration given or restored the field is known from
-            // the start; a fit of its own arms the test once it is trusted
-            Engine::Als(_) => self.trusted || self.given,
+            Engine::Als(_) => self.trusted || self.given || self.determined,
             Engine::Fixed => true,
+        };
+        // ... but until the fit is trusted it may itself be what is off:
+        // what it flags is still learned from
+        let gating = match self.engine {
+            Engine::Als(_) => self.trusted || self.given,
+            _ => armed,
         };
         let margin = self.disturbance_margin();
         let dist = self.detector.update(&margin, armed, ratio, dip);
+        let refused = dist != Disturbance::None && gating;
         match &mut self.engine {
             _ if self.fixed => {}
             Engine::Rls(r) => {
@@ -368,12 +397,20 @@ impl Calibrator {
                 }
             }
             Engine::Als(a) => {
-                if dist == Disturbance::None {
+                if dist != Disturbance::None {
+                    // a change that lasts is learned on the side
+                    self.challenger
+                        .get_or_insert_with(|| relearn::Challenger::new(a.settings, time))
+                        .learn(raw, &h, field, time);
+                } else if self.challenger.as_ref().is_some_and(|c| c.gone(time)) {
+                    self.challenger = None;
+                }
+                if !refused {
                     a.observe(raw, field);
                 }
-                if dist != Disturbance::None {
+                if refused {
                     self.counters.rejected_disturbance += 1;
-                } else if armed && ((ratio - 1.0) * 100.0).abs() > self.cfg.gate_pct {
+                } else if gating && ((ratio - 1.0) * 100.0).abs() > self.cfg.gate_pct {
                     self.counters.rejected_magnitude += 1;
                 } else if self.coverage.count(&h) >= a.settings.duplicate_cap {
                     self.counters.rejected_duplicate += 1;
@@ -461,7 +498,9 @@ impl Calibrator {
                         self.current = Some(s.calibration);
                         self.stage = Some(s.stage);
                         self.sigma_deg = Some(s.sigma_deg);
+                        self.sigma_fit_deg = Some(s.sigma_fit_deg);
                         self.misfit = Some(s.misfit);
+                        self.misfit_floor = Some(s.misfit_floor);
                         if !self.determined {
                             // the misfit so far measured the stand-in
                             self.misfit_sq = None;
@@ -474,6 +513,7 @@ impl Calibrator {
                 }
             }
         }
+        self.challenge(time, raw, &var);
         let Some(cur) = self.current else { return };
         self.history.push_back((time, cur));
         let window = self.cfg.stability_window_s;
@@ -499,17 +539,67 @@ impl Calibrator {
             self.coverage_ticks = 0;
             self.coverage_fraction = self.coverage.fraction(|h| cur.apply(&(h * scale)));
         }
+        let was_trusted = self.trusted;
         self.trusted = match self.engine {
             Engine::Rls(_) => judge_rls(&self.cfg, &self.quality()),
             Engine::Als(_) => {
                 self.determined
-                    && self
-                        .sigma_deg
-                        .is_some_and(|s| 2.0 * s <= self.cfg.n_bound_deg)
+                    && trusted_als(self.sigma_deg, self.sigma_fit_deg, &self.cfg, self.trusted)
             }
             // the user vouches for a calibration given as it is
             Engine::Fixed => true,
         };
+        if self.trusted && !was_trusted && !self.given {
+            // what the test learned so far (the dip, a disturbance under
+            // way) was judged against fits not yet trusted
+            self.detector = Detector::expecting(self.cfg.expected_dip_deg);
+        }
+    }
+
+    /// Once a second: replaces the calibration by the challenger's when
+    /// the change it learned has lasted and is determined.
+    fn challenge(&mut self, time: Timestamp, raw: &Vector3<f64>, var: &[f64; 3]) {
+        let (Engine::Als(a), Some(ch)) = (&mut self.engine, &mut self.challenger) else {
+            return;
+        };
+        let scale = self.scale.unwrap_or(1.0);
+        let field = self.cfg.field_strength;
+        let Some(s) = ch.verdict(var, scale, field, self.cfg.n_bound_deg, &self.up, raw, time)
+        else {
+            return;
+        };
+        let Some(ch) = self.challenger.take() else {
+            return;
+        };
+        let (als, coverage) = ch.into_parts();
+        *a = als;
+        self.coverage = coverage;
+        self.coverage_points = 0;
+        self.previous = self.current;
+        self.current = Some(s.calibration);
+        self.stage = Some(s.stage);
+        self.sigma_deg = Some(s.sigma_deg);
+        self.sigma_fit_deg = Some(s.sigma_fit_deg);
+        self.misfit = Some(s.misfit);
+        self.misfit_floor = Some(s.misfit_floor);
+        self.determined = true;
+        self.given = false;
+        self.trusted = false;
+        self.misfit_sq = None;
+        self.history.clear();
+        self.learned_at_tick = self.counters.learned;
+        self.detector = Detector::expecting(self.cfg.expected_dip_deg);
+        self.counters.relearned += 1;
+    }
+
+    /// The calibration a re-learnt one replaced, if any.
+    pub fn previous(&self) -> Option<&Calibration> {
+        self.previous.as_ref()
+    }
+
+    /// Whether a change of the field is being learned on the side.
+    pub fn relearning(&self) -> bool {
+        self.challenger.is_some()
     }
 
     /// The calibration in use, if any.
@@ -521,6 +611,13 @@ impl Calibrator {
     /// given or restored (not the uncorrected stand-in).
     pub fn determined(&self) -> bool {
         self.determined
+    }
+
+    /// Whether a disturbance flagged now is judged against a field the
+    /// calibrator vouches for (its fit is trusted, or the calibration was
+    /// given or restored); before that the fit itself may be what is off.
+    pub fn field_vouched(&self) -> bool {
+        self.fixed || self.given || self.trusted
     }
 
     /// The bound "N" promises, 95 %, degrees.
@@ -543,7 +640,8 @@ impl Calibrator {
     fn disturbance_margin(&self) -> DisturbanceConfig {
         let mut d = self.cfg.disturbance;
         if let Some(m) = self.misfit {
-            d.magnitude_pct = d.magnitude_pct.max(MISFIT_MARGIN * 100.0 * m);
+            let widened = (MISFIT_MARGIN * 100.0 * m).min(MAX_WIDENED_PCT);
+            d.magnitude_pct = d.magnitude_pct.max(widened);
         }
         d
     }
@@ -576,7 +674,9 @@ impl Calibrator {
             change_deg: self.change_deg,
             stage: self.stage,
             heading_sigma_deg: self.sigma_deg,
+            heading_sigma_fit_deg: self.sigma_fit_deg,
             model_misfit: self.misfit,
+            misfit_floor: self.misfit_floor,
             noise_counts: self.noise_var().map(|v| v.map(f64::sqrt)),
             disturbance: self.detector.state(),
         }
@@ -595,6 +695,7 @@ impl Calibrator {
             calibration: self.current.as_ref().map(state::SavedCalibration::of),
             stage: self.stage,
             sigma_deg: self.sigma_deg.filter(|s| s.is_finite()),
+            sigma_fit_deg: self.sigma_fit_deg.filter(|s| s.is_finite()),
             misfit: self.misfit.filter(|m| m.is_finite()),
             trusted: self.trusted,
             engine: match &self.engine {
@@ -686,6 +787,7 @@ impl Calibrator {
         self.learned_at_tick = st.counters.learned;
         self.stage = st.stage;
         self.sigma_deg = st.sigma_deg;
+        self.sigma_fit_deg = st.sigma_fit_deg.or(st.sigma_deg);
         self.misfit = st.misfit;
         self.determined = current.is_some();
         self.given = current.is_some();
@@ -717,6 +819,9 @@ pub const MAX_AXIS_RATIO: f64 = 2.0;
 pub const ADOPT_BOUND_DEG: f64 = 60.0;
 /// Disturbance margin per unit of relative misfit of the fit in use.
 const MISFIT_MARGIN: f64 = 6.5;
+/// The misfit widens the margin to at most this, % of the field: a fit
+/// that bad has learned two fields (a change), not one noisy one.
+const MAX_WIDENED_PCT: f64 = 20.0;
 
 /// Share of the direction bins the samples must reach, with the fit, for
 /// an offset beyond the field to be believed (a vehicle's hard iron can be
@@ -757,6 +862,34 @@ pub fn plausible_shape(c: &Calibration) -> bool {
 pub fn plausible(c: &Calibration, field: f64) -> bool {
     offset_within_field(c, field) && plausible_shape(c)
 }
+
+/// The fit's own spread (95 %, degrees) must be under this for "N",
+/// whatever the bound: the calibration has converged, and what is left of
+/// the predicted error is what the sensor's misfit costs, which more data
+/// would not shrink.
+pub const CONVERGED_DEG: f64 = 1.0;
+
+/// The `als` rule for "N": the predicted heading error `sigma_deg` (1σ:
+/// the fit's spread and the misfit the sensor shows), as a 95 % bound, is
+/// under `n_bound_deg`, and the fit's own spread `sigma_fit_deg` under
+/// [`CONVERGED_DEG`].
+/// Once met, the rule is kept until the figures exceed its limits by
+/// [`HOLD_FACTOR`] (they follow the vehicle's attitude and wander).
+pub fn trusted_als(
+    sigma_deg: Option<f64>,
+    sigma_fit_deg: Option<f64>,
+    cfg: &CalibratorConfig,
+    was_trusted: bool,
+) -> bool {
+    let k = if was_trusted { HOLD_FACTOR } else { 1.0 };
+    let fit = sigma_fit_deg.or(sigma_deg);
+    sigma_deg.is_some_and(|s| 2.0 * s <= k * cfg.n_bound_deg)
+        && fit.is_some_and(|s| 2.0 * s <= k * CONVERGED_DEG.min(cfg.n_bound_deg))
+}
+
+/// How far past the "N" rule's limits a trusted calibration may go before
+/// it is "C" again.
+pub const HOLD_FACTOR: f64 = 1.5;
 
 /// The `rls` rule for "N": a valid calibration, enough of the sphere seen,
 /// a small misfit, and no direction moved over the stability window.
