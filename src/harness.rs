@@ -155,14 +155,33 @@ pub async fn run_over_pty(
     let mut cfg = scenario_config(sc, link.path(), &dir.0);
     tweak(&mut cfg);
     let daemon = DaemonHandle::start(cfg.clone())?;
-    let result = collect(sc, seed, speed, &cfg, &mut link, &mut on_record).await;
+    let sim = generate(sc, seed);
+    let result = collect(sc, sim, speed, &cfg, &mut link, &mut on_record).await;
+    daemon.shutdown().await;
+    result
+}
+
+/// The same with the simulated samples given (changed by a test: a bad
+/// frame, a gap). The truth of each ATT is the sample of the same time.
+pub async fn run_samples_over_pty(
+    sc: &Scenario,
+    sim: Vec<SimSample>,
+    speed: f64,
+    tweak: impl FnOnce(&mut Config),
+) -> io::Result<RunResult> {
+    let dir = TempDir::new("run")?;
+    let mut link = PtyLink::open(Some(&dir.0.join("imu0")))?;
+    let mut cfg = scenario_config(sc, link.path(), &dir.0);
+    tweak(&mut cfg);
+    let daemon = DaemonHandle::start(cfg.clone())?;
+    let result = collect(sc, sim, speed, &cfg, &mut link, &mut |_, _| {}).await;
     daemon.shutdown().await;
     result
 }
 
 async fn collect(
     sc: &Scenario,
-    seed: u64,
+    sim: Vec<SimSample>,
     speed: f64,
     cfg: &Config,
     link: &mut PtyLink,
@@ -180,7 +199,6 @@ async fn collect(
             "expected VERSION first, got {first:?}"
         )));
     }
-    let sim = generate(sc, seed);
     let by_time: HashMap<String, usize> = sim
         .iter()
         .enumerate()

@@ -27,6 +27,7 @@ mod end_to_end;
 mod estimator_guard;
 mod fanout;
 mod faults;
+mod first_outlier;
 mod golden;
 mod gpsd;
 mod gpsd_json;

@@ -71,7 +71,8 @@ pub struct CalibratorConfig {
     /// The field's dip where the vehicle is (World Magnetic Model), if known:
     /// the disturbance test uses it from the start instead of learning it.
     pub expected_dip_deg: Option<f64>,
-    /// Counts divided out before fitting; `None` = the first sample's magnitude.
+    /// Counts divided out before fitting; `None` = the magnitude of the
+    /// first reading the next one agrees with.
     pub scale_counts: Option<f64>,
     /// Which estimator learns the calibration.
     pub estimator: EstimatorKind,
@@ -157,7 +158,8 @@ pub struct CalCounters {
     pub learned: u64,
     /// Refused: not finite, or all zero.
     pub rejected_invalid: u64,
-    /// Refused: field magnitude implausible for a trusted calibration.
+    /// Refused: field magnitude implausible for a trusted calibration, or
+    /// (before the scale is known) a reading the next did not confirm.
     pub rejected_magnitude: u64,
     /// Refused: that part of raw space is already well sampled.
     pub rejected_duplicate: u64,
@@ -235,6 +237,9 @@ pub struct Calibrator {
     up: Vector3<f64>,
     /// A calibration given from outside: nothing is learned, it is trusted.
     fixed: bool,
+    /// Before the scale is known: the readings so far, waiting for one to
+    /// be confirmed by the next.
+    unconfirmed: Vec<Seen>,
 }
 
 /// No calibration is published before the samples have reached this many
@@ -242,6 +247,28 @@ pub struct Calibrator {
 /// Until then no heading is sent (unless a calibration was given); then
 /// the prior is served until a fit is determined.
 pub const MIN_POINTS: usize = 9;
+
+/// Largest change between two consecutive readings, as a fraction of
+/// their magnitude, for the second to confirm the first.
+const JUMP_FRACTION: f64 = 0.5;
+/// Readings after which, if no two consecutive ones agreed, the scale is
+/// their median magnitude.
+const SCALE_READINGS: usize = 10;
+
+/// One reading as the calibrator judged it, kept until it is learned from.
+#[derive(Clone, Copy, Debug)]
+struct Seen {
+    raw: Vector3<f64>,
+    dist: Disturbance,
+    ratio: f64,
+    armed: bool,
+}
+
+/// Whether two consecutive readings could both be the field (before the
+/// scale is known, the smaller magnitude is the scale).
+fn agree(a: &Vector3<f64>, b: &Vector3<f64>) -> bool {
+    (a - b).norm() <= JUMP_FRACTION * a.norm().min(b.norm())
+}
 
 /// Weight of the newest sample in the misfit average (about 100 samples).
 const MISFIT_WEIGHT: f64 = 0.01;
@@ -286,6 +313,7 @@ impl Calibrator {
             counters: CalCounters::default(),
             up: Vector3::z(),
             fixed: false,
+            unconfirmed: Vec::new(),
         }
     }
 
@@ -327,12 +355,11 @@ impl Calibrator {
                 .map(|c| c.apply(raw))
                 .filter(|v| v.iter().all(|x| x.is_finite()));
         }
-        let scale = *self.scale.get_or_insert(raw.norm());
         if self.current.is_none() && self.cfg.prior.is_some() {
             self.current = self.cfg.prior;
         }
-        let h = raw / scale;
-        self.noise.update(raw, SLOW_FRACTION * scale);
+        let slow = SLOW_FRACTION * self.scale.unwrap_or(raw.norm());
+        self.noise.update(raw, slow);
         if let Some(a) = accel_g.filter(|a| a.iter().all(|v| v.is_finite()) && a.norm() > 0.1) {
             self.up = *a;
         }
@@ -353,38 +380,17 @@ impl Calibrator {
         };
         let margin = self.disturbance_margin();
         let dist = self.detector.update(&margin, armed, ratio, dip);
-        match &mut self.engine {
-            _ if self.fixed => {}
-            Engine::Rls(r) => {
-                // the paper learns from every sample
-                r.update(&h);
-                self.counters.learned += 1;
-                self.coverage.add(&h);
-                if self.coverage.points() >= MIN_POINTS {
-                    match r.quadric().to_calibration(scale, field) {
-                        Ok(c) => self.current = Some(c),
-                        Err(_) => self.counters.unusable_fits += 1,
-                    }
-                }
-            }
-            Engine::Als(a) => {
-                if dist == Disturbance::None {
-                    a.observe(raw, field);
-                }
-                if dist != Disturbance::None {
-                    self.counters.rejected_disturbance += 1;
-                } else if armed && ((ratio - 1.0) * 100.0).abs() > self.cfg.gate_pct {
-                    self.counters.rejected_magnitude += 1;
-                } else if self.coverage.count(&h) >= a.settings.duplicate_cap {
-                    self.counters.rejected_duplicate += 1;
-                } else {
-                    a.learn(&h);
-                    self.coverage.add(&h);
-                    self.counters.learned += 1;
-                }
-            }
-            Engine::Fixed => {}
+        let seen = Seen {
+            raw: *raw,
+            dist,
+            ratio,
+            armed,
+        };
+        match self.scale {
+            Some(scale) => self.learn(&seen, scale),
+            None => self.settle_scale(seen),
         }
+        let scale = self.scale.unwrap_or(raw.norm());
         // until the data determine a fit, counts are passed through
         // ("no correction"), once there are enough points to fit at all
         if self.current.is_none()
@@ -407,6 +413,93 @@ impl Calibrator {
             Disturbance::None => MagStatus::Calibrating,
         };
         body
+    }
+
+    /// Decides the normalisation scale from the first readings: the
+    /// magnitude of the first one the next reading agrees with (a bad frame
+    /// first is neither the scale nor learned from), or, when no two of the
+    /// first [`SCALE_READINGS`] agree (readings far apart, as a scattered
+    /// cloud gives), their median magnitude, learning those near it.
+    fn settle_scale(&mut self, seen: Seen) {
+        if let Some(last) = self.unconfirmed.last().copied() {
+            if agree(&last.raw, &seen.raw) {
+                let scale = last.raw.norm();
+                self.scale = Some(scale);
+                self.reject_unconfirmed(self.unconfirmed.len() as u64 - 1);
+                self.learn(&last, scale);
+                self.learn(&seen, scale);
+                return;
+            }
+        }
+        self.unconfirmed.push(seen);
+        if self.unconfirmed.len() < SCALE_READINGS {
+            return;
+        }
+        let mut norms: Vec<f64> = self.unconfirmed.iter().map(|s| s.raw.norm()).collect();
+        norms.sort_by(f64::total_cmp);
+        let scale = norms[norms.len() / 2];
+        self.scale = Some(scale);
+        for s in std::mem::take(&mut self.unconfirmed) {
+            let n = s.raw.norm();
+            if n >= 0.5 * scale && n <= 2.0 * scale {
+                self.learn(&s, scale);
+            } else {
+                self.reject_unconfirmed(1);
+            }
+        }
+    }
+
+    /// Counts readings refused before the scale was known.
+    fn reject_unconfirmed(&mut self, n: u64) {
+        self.unconfirmed.clear();
+        if !self.fixed {
+            self.counters.rejected_magnitude += n;
+        }
+    }
+
+    /// Learns from one reading (already judged by the disturbance test)
+    /// at the normalisation `scale`.
+    fn learn(&mut self, seen: &Seen, scale: f64) {
+        let Seen {
+            raw,
+            dist,
+            ratio,
+            armed,
+        } = *seen;
+        let h = raw / scale;
+        let field = self.cfg.field_strength;
+        match &mut self.engine {
+            _ if self.fixed => {}
+            Engine::Rls(r) => {
+                // the paper learns from every sample
+                r.update(&h);
+                self.counters.learned += 1;
+                self.coverage.add(&h);
+                if self.coverage.points() >= MIN_POINTS {
+                    match r.quadric().to_calibration(scale, field) {
+                        Ok(c) => self.current = Some(c),
+                        Err(_) => self.counters.unusable_fits += 1,
+                    }
+                }
+            }
+            Engine::Als(a) => {
+                if dist == Disturbance::None {
+                    a.observe(&raw, field);
+                }
+                if dist != Disturbance::None {
+                    self.counters.rejected_disturbance += 1;
+                } else if armed && ((ratio - 1.0) * 100.0).abs() > self.cfg.gate_pct {
+                    self.counters.rejected_magnitude += 1;
+                } else if self.coverage.count(&h) >= a.settings.duplicate_cap {
+                    self.counters.rejected_duplicate += 1;
+                } else {
+                    a.learn(&h);
+                    self.coverage.add(&h);
+                    self.counters.learned += 1;
+                }
+            }
+            Engine::Fixed => {}
+        }
     }
 
     /// The noise variance per axis the estimator corrects for, counts².

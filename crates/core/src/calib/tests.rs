@@ -118,6 +118,53 @@ fn bad_readings_are_refused_and_counted() {
 }
 
 #[test]
+fn one_bad_first_reading_neither_sets_the_scale_nor_is_learned() {
+    let m_inv = Matrix3::new(0.95, 0.05, -0.04, 0.05, 1.05, 0.04, -0.04, 0.04, 1.0);
+    let h0 = Vector3::new(40.0, -30.0, 20.0);
+    // a slow turn through every direction: consecutive readings agree
+    let data: Vec<_> = (0..3000)
+        .map(|i| {
+            let t = i as f64 * 0.01;
+            let u = Vector3::new(
+                t.cos() * (0.3 * t).cos(),
+                t.sin() * (0.3 * t).cos(),
+                (0.3 * t).sin(),
+            );
+            m_inv * (u * 500.0) + h0
+        })
+        .collect();
+    let run = |first: Option<Vector3<f64>>| {
+        let mut c = Calibrator::new(cfg(EstimatorKind::Als, 1.0));
+        let mut t = 0;
+        for v in first.iter().chain(&data) {
+            c.update(v, None, Timestamp(t));
+            t += 100_000;
+        }
+        c
+    };
+    let clean = run(None);
+    for bad in [Vector3::new(5000.0, 0.0, 0.0), Vector3::new(2.0, 0.0, 0.0)] {
+        let c = run(Some(bad));
+        let scale = c.scale_counts().unwrap();
+        assert!(
+            (scale - data[0].norm()).abs() < 1e-9,
+            "{bad}: scale {scale}, the first good reading's is {}",
+            data[0].norm()
+        );
+        assert_eq!(c.counters().rejected_magnitude, 1, "{bad}");
+        assert_eq!(c.counters().learned, clean.counters().learned, "{bad}");
+        assert_eq!(c.status(), clean.status(), "{bad}");
+        let (a, b) = (c.current().unwrap(), clean.current().unwrap());
+        assert!(
+            (a.h0 - b.h0).norm() < 1e-3 * b.h0.norm(),
+            "{bad}: H0 {} vs {}",
+            a.h0,
+            b.h0
+        );
+    }
+}
+
+#[test]
 fn a_circle_alone_never_counts_as_calibrated() {
     for est in [EstimatorKind::Rls, EstimatorKind::Als] {
         let mut c = Calibrator::new(cfg(est, 1.0));
@@ -162,7 +209,9 @@ fn a_snapshot_restores_to_the_same_behaviour() {
 #[test]
 fn a_snapshot_of_another_estimator_or_format_is_refused() {
     let mut a = Calibrator::new(cfg(EstimatorKind::Rls, 1.0));
+    // two readings that agree: the scale is known, so there is a state
     a.update(&Vector3::new(1.0, 2.0, 3.0), None, Timestamp(0));
+    a.update(&Vector3::new(1.0, 2.1, 3.0), None, Timestamp(100_000));
     let mut st = a.snapshot("dev", Timestamp(0)).unwrap();
     let mut b = Calibrator::new(cfg(EstimatorKind::Als, 1.0));
     assert!(b.restore(&st).unwrap_err().contains("rls"));
