@@ -76,7 +76,18 @@ impl DaemonHandle {
     /// starts the serial reader and the accept loop. Must be called inside
     /// a tokio runtime.
     pub fn start(cfg: Config) -> io::Result<DaemonHandle> {
+        DaemonHandle::start_noting(cfg, |_| {})
+    }
+
+    /// [`DaemonHandle::start`], telling `bound` which socket file it made as
+    /// soon as it is made: a caller that gives up on a start-up that hangs
+    /// (a file system that does not answer) removes that file, and only it.
+    pub fn start_noting(
+        cfg: Config,
+        bound: impl FnOnce(server::SocketId),
+    ) -> io::Result<DaemonHandle> {
         let (listener, socket_id) = server::bind(&cfg.socket, cfg.service.socket_gid)?;
+        bound(socket_id);
         let stats = Arc::new(Stats::default());
         let first = {
             let mut b = Vec::new();
@@ -268,6 +279,7 @@ pub(crate) fn restore_calibration(cfg: &Config, pipeline: &mut Pipeline) -> bool
     let Some(path) = &cfg.state_file else {
         return true;
     };
+    tracing::info!(path = %path.display(), "reading the saved calibration");
     let unusable = |reason: &str, moved_to: Option<std::path::PathBuf>| {
         if moved_to.is_none() && std::fs::symlink_metadata(path).is_ok() {
             tracing::error!(path = %path.display(), reason = %reason, "saved calibration not usable and cannot be moved aside; starting fresh and NOT saving, so the file is kept as it is");
@@ -308,7 +320,10 @@ pub async fn run_until_signal(
     let mut term = signal(SignalKind::terminate())?;
     let mut int = signal(SignalKind::interrupt())?;
     let mut hup = signal(SignalKind::hangup())?;
-    let mut handle = DaemonHandle::start(cfg)?;
+    let mut handle = match start_interruptibly(cfg, &mut term, &mut int).await? {
+        Some(h) => h,
+        None => return Ok(()),
+    };
     let notifier = notify::Notifier::from_env();
     notifier.ready("serving; device opening");
     loop {
@@ -328,4 +343,64 @@ pub async fn run_until_signal(
     notifier.stopping();
     handle.shutdown().await;
     Ok(())
+}
+
+/// Longest start-up: binding the sockets and reading the saved calibration
+/// take milliseconds, unless a file system does not answer.
+pub const START_LIMIT: std::time::Duration = std::time::Duration::from_secs(30);
+
+/// Starts the daemon on a thread of its own, so that a start-up step that
+/// hangs (a state file or socket directory on a file system that does not
+/// answer) neither ignores SIGTERM and SIGINT nor lasts beyond
+/// [`START_LIMIT`]. Returns `None` when a signal ended the start-up; either
+/// way the socket file it made is removed.
+async fn start_interruptibly(
+    cfg: Config,
+    term: &mut tokio::signal::unix::Signal,
+    int: &mut tokio::signal::unix::Signal,
+) -> io::Result<Option<DaemonHandle>> {
+    let socket = cfg.socket.clone();
+    let made = Arc::new(std::sync::Mutex::new(None::<server::SocketId>));
+    let (tx, rx) = tokio::sync::oneshot::channel();
+    let rt = tokio::runtime::Handle::current();
+    let noted = made.clone();
+    std::thread::Builder::new()
+        .name("start".into())
+        .spawn(move || {
+            let _rt = rt.enter();
+            let started = DaemonHandle::start_noting(cfg, |id| {
+                *noted.lock().unwrap_or_else(|e| e.into_inner()) = Some(id);
+            });
+            let _ = tx.send(started);
+        })?;
+    let abandon = |why: &str| {
+        if let Some(id) = *made.lock().unwrap_or_else(|e| e.into_inner()) {
+            id.remove_if_ours(&socket);
+        }
+        tracing::warn!(socket = %socket.display(), "{why}");
+    };
+    tokio::select! {
+        started = rx => match started {
+            Ok(r) => r.map(Some),
+            Err(_) => Err(io::Error::other("start-up ended without a result")),
+        },
+        _ = term.recv() => {
+            abandon("SIGTERM during start-up; stopping before serving");
+            Ok(None)
+        }
+        _ = int.recv() => {
+            abandon("SIGINT during start-up; stopping before serving");
+            Ok(None)
+        }
+        _ = tokio::time::sleep(START_LIMIT) => {
+            abandon("start-up did not finish");
+            Err(io::Error::new(
+                io::ErrorKind::TimedOut,
+                format!(
+                    "start-up did not finish within {} s (a state file or socket directory on a file system that does not answer?)",
+                    START_LIMIT.as_secs()
+                ),
+            ))
+        }
+    }
 }

@@ -43,6 +43,7 @@ mod replay_stream;
 mod restored_state;
 mod service;
 mod signalk;
+mod startup_hang;
 mod support;
 mod timebase;
 mod tools;

@@ -40,6 +40,18 @@ impl Daemon {
         env: &[(&str, &str)],
         adjust: impl FnOnce(&mut Command),
     ) -> Daemon {
+        let d = Daemon::spawn(args, config, env, adjust);
+        d.wait_log("headingd serving");
+        d
+    }
+
+    /// The same without waiting until it serves.
+    pub(crate) fn spawn(
+        args: &[&str],
+        config: &Path,
+        env: &[(&str, &str)],
+        adjust: impl FnOnce(&mut Command),
+    ) -> Daemon {
         let mut cmd = headingd();
         cmd.arg("run").arg("--config").arg(config).args(args);
         cmd.env("RUST_LOG", "info").stderr(Stdio::piped());
@@ -57,13 +69,11 @@ impl Daemon {
                 }
             }
         });
-        let d = Daemon {
+        Daemon {
             child,
             log,
             seen: Default::default(),
-        };
-        d.wait_log("headingd serving");
-        d
+        }
     }
 
     /// The first line so far, or to come, that contains `what`.
