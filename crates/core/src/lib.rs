@@ -28,6 +28,7 @@ pub mod attitude;
 pub mod calib;
 pub mod geomag;
 pub mod geometry;
+pub mod module_clock;
 pub mod mounting;
 pub mod nmea;
 pub mod pipeline;

@@ -107,6 +107,8 @@ pub struct Pipeline {
     implausible: u64,
     /// The host clock's view of a stream without module time.
     timebase: crate::timebase::Timebase,
+    /// The module's time base, for cycles whose time packet was lost.
+    module_clock: crate::module_clock::ModuleClock,
     /// Whether sample times without module time are host read times (not
     /// a synthetic clock): only then do they show the stream's rate.
     host_clock: bool,
@@ -158,6 +160,7 @@ impl Pipeline {
             n_samples: 0,
             implausible: 0,
             timebase: crate::timebase::Timebase::default(),
+            module_clock: Default::default(),
             host_clock: true,
             later_in_read: 0,
             probation: None,
@@ -202,6 +205,7 @@ impl Pipeline {
         self.decoder.finish(&mut self.samples);
         self.samples.clear();
         self.timebase.restart();
+        self.module_clock = Default::default();
     }
 
     fn drain_samples(&mut self, out: &mut Vec<Record>) {
@@ -226,6 +230,9 @@ impl Pipeline {
         // NaN, infinite and absurd values go before anything uses them
         let mut checked = s.clone();
         self.implausible += crate::plausible::sanitize(&mut checked);
+        // a cycle whose time packet was lost keeps the module's time base
+        self.module_clock
+            .stamp(&mut checked, 1.0 / self.cfg.rate_hz);
         let mounted = self.cfg.mounting.apply(&checked);
         let s = &mounted;
         let declination = self.declination.at(s.time);
