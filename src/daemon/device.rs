@@ -23,6 +23,42 @@ pub const BACKOFF_CAP: Duration = Duration::from_millis(500);
 /// A failure that repeats is logged at most this often.
 pub const COMPLAINT_INTERVAL: Duration = Duration::from_secs(60);
 
+/// Which device node a path or an open port is: a path that names another
+/// (a symlink pointed elsewhere, a node made anew) gives another identity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Identity {
+    dev: u64,
+    ino: u64,
+    rdev: u64,
+}
+
+impl Identity {
+    /// What `path` names now (symlinks followed); `None` if nothing.
+    pub fn of_path(path: &std::path::Path) -> Option<Identity> {
+        use std::os::unix::fs::MetadataExt;
+        let m = std::fs::metadata(path).ok()?;
+        Some(Identity {
+            dev: m.dev(),
+            ino: m.ino(),
+            rdev: m.rdev(),
+        })
+    }
+
+    /// The device node an open port reads.
+    pub fn of_port(port: &impl std::os::unix::io::AsRawFd) -> Option<Identity> {
+        let mut st: libc::stat = unsafe { std::mem::zeroed() };
+        // SAFETY: fstat on a descriptor the port owns, into a local buffer.
+        if unsafe { libc::fstat(port.as_raw_fd(), &mut st) } != 0 {
+            return None;
+        }
+        Some(Identity {
+            dev: st.st_dev,
+            ino: st.st_ino,
+            rdev: st.st_rdev,
+        })
+    }
+}
+
 /// The state machine of one configured device.
 #[derive(Debug)]
 pub struct Tracker {

@@ -339,7 +339,8 @@ impl Reader<'_> {
         self.tracker.opened(Instant::now());
         self.announce();
         tracing::info!(device = %self.cfg.device_path.display(), port = port.name().unwrap_or_default(), baud = self.cfg.baud, "device open");
-        let end = self.read_until_error(port, control);
+        let opened = device::Identity::of_port(&port);
+        let end = self.read_until_error(port, opened, control);
         // A cycle cut by the failure must not be completed by the next device.
         self.pipeline.discard_partial();
         match end {
@@ -382,6 +383,7 @@ impl Reader<'_> {
     fn read_until_error(
         &mut self,
         mut port: TTYPort,
+        opened: Option<device::Identity>,
         control: &mpsc::Receiver<Control>,
     ) -> io::Result<Control> {
         let mut buf = vec![0u8; READ_BUFFER];
@@ -492,6 +494,17 @@ impl Reader<'_> {
                     .unwrap_or_else(|| format!("no sample for {limit:.2} s"));
                 self.set_error(Some(why));
                 self.announce();
+            }
+            // A silent device whose path now names another one (a udev
+            // symlink pointed at a new /dev/ttyUSBn) is left for that one.
+            if !streaming && self.tracker.state() == DeviceState::Stale {
+                let now_named = device::Identity::of_path(&self.cfg.device_path);
+                if opened.is_some() && now_named.is_some() && now_named != opened {
+                    return Err(io::Error::other(format!(
+                        "{} now names another device",
+                        self.cfg.device_path.display()
+                    )));
+                }
             }
             self.feed_watchdog(now);
         }
