@@ -29,6 +29,7 @@ pub mod calib;
 pub mod geomag;
 pub mod geometry;
 pub mod level;
+pub mod module_clock;
 pub mod mounting;
 pub mod nmea;
 pub mod pipeline;
