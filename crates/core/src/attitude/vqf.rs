@@ -158,6 +158,9 @@ impl ParkedBias {
     }
 }
 
+/// VQF's magnetometer time constant while the calibration is not trusted, s.
+const CALIBRATING_TAU_MAG_S: f64 = 1.0;
+
 /// The car model starts this long after the filter, s.
 const CAR_START_S: f64 = 1.0;
 
@@ -385,6 +388,14 @@ impl VqfAhrs {
                 // converge to the newly trusted calibration's heading at once
                 v.f.state_mut().k_mag_init = 1.0;
             }
+            // a calibration still being learned changes under the heading:
+            // follow it closely until it is trusted, then smooth
+            let tau = if inp.mag_trusted {
+                self.cfg.tau_mag_s
+            } else {
+                self.cfg.tau_mag_s.min(CALIBRATING_TAU_MAG_S)
+            };
+            v.f.set_tau_mag(tau);
             v.f.update_mag([m.x, m.y, m.z]);
             self.had_mag = true;
         }
