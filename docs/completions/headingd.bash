@@ -354,7 +354,7 @@ _headingd() {
             fi
             case "${prev}" in
                 --scenario)
-                    COMPREPLY=($(compgen -W "paper aniso tumble yaw disturb drive drive-rough" -- "${cur}"))
+                    COMPREPLY=($(compgen -W "paper aniso tumble yaw disturb relearn drive drive-rough" -- "${cur}"))
                     return 0
                     ;;
                 --seed)
@@ -482,7 +482,7 @@ _headingd() {
                     return 0
                     ;;
                 --scenario)
-                    COMPREPLY=($(compgen -W "paper aniso tumble yaw disturb drive drive-rough" -- "${cur}"))
+                    COMPREPLY=($(compgen -W "paper aniso tumble yaw disturb relearn drive drive-rough" -- "${cur}"))
                     return 0
                     ;;
                 *)
@@ -746,7 +746,7 @@ _headingd() {
                     return 0
                     ;;
                 --scenario)
-                    COMPREPLY=($(compgen -W "paper aniso tumble yaw disturb drive drive-rough" -- "${cur}"))
+                    COMPREPLY=($(compgen -W "paper aniso tumble yaw disturb relearn drive drive-rough" -- "${cur}"))
                     return 0
                     ;;
                 *)
@@ -1190,7 +1190,7 @@ _headingd() {
             fi
             case "${prev}" in
                 --scenario)
-                    COMPREPLY=($(compgen -W "paper aniso tumble yaw disturb drive drive-rough" -- "${cur}"))
+                    COMPREPLY=($(compgen -W "paper aniso tumble yaw disturb relearn drive drive-rough" -- "${cur}"))
                     return 0
                     ;;
                 --speed)

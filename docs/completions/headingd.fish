@@ -53,6 +53,7 @@ aniso\t''
 tumble\t''
 yaw\t''
 disturb\t''
+relearn\t''
 drive\t''
 drive-rough\t''"
 complete -c headingd -n "__fish_headingd_using_subcommand sim" -l speed -d 'Times real time; 0 = as fast as the reader takes it. Default: 1 with --link, 0 with --output (a file need not wait for the clock)' -r
@@ -73,6 +74,7 @@ aniso\t''
 tumble\t''
 yaw\t''
 disturb\t''
+relearn\t''
 drive\t''
 drive-rough\t''"
 complete -c headingd -n "__fish_headingd_using_subcommand demo" -s h -l help -d 'Print help'
@@ -108,6 +110,7 @@ aniso\t''
 tumble\t''
 yaw\t''
 disturb\t''
+relearn\t''
 drive\t''
 drive-rough\t''"
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from fusion-input" -l seed -r
@@ -119,6 +122,7 @@ aniso\t''
 tumble\t''
 yaw\t''
 disturb\t''
+relearn\t''
 drive\t''
 drive-rough\t''"
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from throughput" -s h -l help -d 'Print help'

@@ -23,10 +23,11 @@ use vqf::{VqfAhrs, VqfConfig};
 pub enum Mode {
     /// The paper's: accelerometer-only tilt, every sample on its own.
     Tilt,
-    /// Gyro-aided EKF ([`ahrs`]); tilt for samples without a gyro.
+    /// Gyro-aided EKF ([`ahrs`]; the default); tilt for samples without
+    /// a gyro.
     Ahrs,
-    /// VQF with the self-checking car model ([`vqf`]; the default); tilt
-    /// for samples without a gyro.
+    /// VQF with the self-checking car model ([`vqf`]); tilt for samples
+    /// without a gyro.
     Vqf,
 }
 
@@ -44,7 +45,7 @@ pub struct AttitudeConfig {
 impl Default for AttitudeConfig {
     fn default() -> AttitudeConfig {
         AttitudeConfig {
-            mode: Mode::Vqf,
+            mode: Mode::Ahrs,
             ahrs: AhrsConfig::default(),
             vqf: VqfConfig::default(),
         }
