@@ -45,6 +45,9 @@ pub struct Encoder {
     next_due: Option<i64>,
     declination_known: bool,
     talker: Option<Talker>,
+    /// A trusted calibration (`N`) has been seen since the last `C`: only
+    /// then is a heading through a disturbance the gyro holding a good one.
+    trusted: bool,
 }
 
 impl Encoder {
@@ -55,6 +58,7 @@ impl Encoder {
             next_due: None,
             declination_known: cfg.declination_known,
             talker: cfg.talker,
+            trusted: false,
         }
     }
 
@@ -83,8 +87,17 @@ impl Encoder {
         if let (Some(h), "N") = (true_heading, a.mag_st) {
             add(hdt(talker, h));
         }
+        match a.mag_st {
+            "N" => self.trusted = true,
+            "L" | "P" => {}
+            _ => self.trusted = false,
+        }
         if a.mheading.is_some() {
-            let mode = ths::Mode::of(a.mag_st, true_heading.is_some());
+            let mode = match ths::Mode::of(a.mag_st, true_heading.is_some()) {
+                // flagged before any calibration was trusted: nothing held
+                ths::Mode::Estimated if !self.trusted => ths::Mode::NotValid,
+                m => m,
+            };
             add(ths::ths(talker, true_heading, mode));
         }
         if a.mag_st == "N" {
@@ -164,10 +177,14 @@ mod tests {
     #[test]
     fn a_disturbance_is_estimated_and_calibrating_is_not_valid() {
         let mut e = Encoder::new(&cfg(10.0, true));
+        // flagged before any trusted calibration: not valid
         let b = e.on_att(&att(0, "P")).unwrap();
+        assert!(b.contains("$HCTHS,,V*12\r\n"), "{b}");
+        e.on_att(&att(100, "N")).unwrap();
+        let b = e.on_att(&att(200, "P")).unwrap();
         assert!(b.contains("$HCTHS,274.1,E*2F\r\n"), "{b}");
         assert!(!b.contains("HDT"), "{b}");
-        let b = e.on_att(&att(100, "C")).unwrap();
+        let b = e.on_att(&att(300, "C")).unwrap();
         assert!(b.contains("$HCTHS,,V*12\r\n"), "{b}");
     }
 
