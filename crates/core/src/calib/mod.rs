@@ -592,12 +592,7 @@ impl Calibrator {
                                     .fraction(|h| s.calibration.apply(&(h * scale)))
                                     >= WIDE_COVERAGE) =>
                     {
-                        self.current = Some(s.calibration);
-                        self.stage = Some(s.stage);
-                        self.sigma_deg = Some(s.sigma_deg);
-                        self.sigma_fit_deg = Some(s.sigma_fit_deg);
-                        self.misfit = Some(s.misfit);
-                        self.misfit_floor = Some(s.misfit_floor);
+                        self.adopt(&s);
                         if !self.determined {
                             // the misfit so far measured the stand-in
                             self.misfit_sq = None;
@@ -653,6 +648,16 @@ impl Calibrator {
         }
     }
 
+    /// Serves the solution `s`: its calibration, stage and figures.
+    fn adopt(&mut self, s: &als::Solution) {
+        self.current = Some(s.calibration);
+        self.stage = Some(s.stage);
+        self.sigma_deg = Some(s.sigma_deg);
+        self.sigma_fit_deg = Some(s.sigma_fit_deg);
+        self.misfit = Some(s.misfit);
+        self.misfit_floor = Some(s.misfit_floor);
+    }
+
     /// Once a second: replaces the calibration by the challenger's when
     /// the change it learned has lasted and is determined.
     fn challenge(&mut self, time: Timestamp, raw: &Vector3<f64>, var: &[f64; 3]) {
@@ -673,12 +678,7 @@ impl Calibrator {
         self.coverage = coverage;
         self.coverage_points = 0;
         self.previous = self.current;
-        self.current = Some(s.calibration);
-        self.stage = Some(s.stage);
-        self.sigma_deg = Some(s.sigma_deg);
-        self.sigma_fit_deg = Some(s.sigma_fit_deg);
-        self.misfit = Some(s.misfit);
-        self.misfit_floor = Some(s.misfit_floor);
+        self.adopt(&s);
         self.determined = true;
         self.given = false;
         self.trusted = false;
