@@ -192,6 +192,12 @@ impl CarModel {
         self.x[0] < 0.3 && self.still.rate.norm() < MAX_PARKED_RATE
     }
 
+    /// Whether the car is driving: the model in use, a speed shown by a
+    /// turn, and still above `min_ms` (m/s).
+    pub fn driving(&self, min_ms: f64) -> bool {
+        self.active && self.seen_speed && self.x[0] > min_ms
+    }
+
     /// Whether the model is in use (the motion fits a car).
     pub fn active(&self) -> bool {
         self.active

@@ -67,7 +67,7 @@ impl Default for VqfConfig {
             rest_bias_est: true,
             motion_bias_est: true,
             gyro_timing: 0.0,
-            gyro_timing_learn: false,
+            gyro_timing_learn: true,
         }
     }
 }
@@ -178,8 +178,9 @@ struct GyroTiming {
     s: f64,
 }
 
-/// Adaptation gain of the gyro timing, per sample.
-const TIMING_GAIN: f64 = 0.002;
+/// Adaptation gain of the gyro timing, per second of turning: the same
+/// learning time whatever the sample rate (0.002 a sample at 10 Hz).
+const TIMING_GAIN_PER_S: f64 = 0.02;
 
 impl GyroTiming {
     /// The rate to integrate over this step, rad/s.
@@ -206,7 +207,7 @@ impl GyroTiming {
         let d = up_pred.normalize() - u;
         let step = d.dot(&axis) / (dt * n2);
         if step.is_finite() {
-            self.s = (self.s - TIMING_GAIN * step.clamp(-5.0, 5.0)).clamp(-2.0, 1.5);
+            self.s = (self.s - TIMING_GAIN_PER_S * dt * step.clamp(-5.0, 5.0)).clamp(-2.0, 1.5);
         }
     }
 }
@@ -239,6 +240,10 @@ impl Creep {
         fast.angle(slow) > CREEP_ANGLE
     }
 }
+
+/// A car a turn has shown moving, still faster than this, is not at rest
+/// however steady its gyro (a straight road at a steady speed), m/s.
+const DRIVING_SPEED_MS: f64 = 1.0;
 
 /// Uncertainty of a restored gyro bias, rad/s (0.05°/s).
 const RESTORED_BIAS_SIGMA: f64 = 0.05 * std::f64::consts::PI / 180.0;
@@ -373,7 +378,11 @@ impl VqfAhrs {
             }
             _ => f_ms2,
         };
-        if self.creep.turning(&f_ms2, dt) {
+        let driving = self
+            .car
+            .as_ref()
+            .is_some_and(|c| c.driving(DRIVING_SPEED_MS));
+        if driving || self.creep.turning(&f_ms2, dt) {
             // not at rest, whatever the gyro's steadiness says
             v.f.state_mut().rest_t = 0.0;
             v.f.state_mut().rest_detected = false;
