@@ -25,8 +25,8 @@ pub struct RawConfig {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct RawAttitude {
-    /// "ahrs" (the gyro-aided EKF; the default), "vqf" (VQF with the car
-    /// model) or "tilt" (accelerometer only).
+    /// "vqf" (VQF with the car model; the default), "ahrs" (the
+    /// gyro-aided EKF) or "tilt" (accelerometer only).
     pub mode: headingd_core::attitude::Mode,
     /// "car" (lateral force = speed × yaw rate) or "generic".
     pub vehicle: headingd_core::attitude::ahrs::Vehicle,

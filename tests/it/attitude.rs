@@ -1,4 +1,5 @@
-//! Issue #6 over real parts: the gyro-aided attitude through a pty, the
+//! Over real parts: the gyro-aided attitude (both filters, `ahrs` and the
+//! default `vqf`) through a pty, the
 //! daemon and its socket, in a car, after the daemon's own calibration was
 //! restored from disk (not the true one).
 
@@ -52,11 +53,17 @@ fn drive(dir: &Path, mode: Mode) -> RunResult {
 
 #[test]
 fn a_drive_meets_the_targets_with_the_daemons_own_calibration() {
+    for mode in [Mode::Ahrs, Mode::Vqf] {
+        drive_meets_the_targets(mode);
+    }
+}
+
+fn drive_meets_the_targets(mode: Mode) {
     let dir = TempDir::new("drive").unwrap();
-    let r = drive(&dir.0, Mode::Ahrs);
+    let r = drive(&dir.0, mode);
     let h = stats_after(&r.track(), 0.0, 180.0);
-    assert!(h.rms <= 2.0, "heading RMS {:.3}", h.rms);
-    assert!(h.max <= 6.0, "heading max {:.3}", h.max);
+    assert!(h.rms <= 2.0, "{mode:?}: heading RMS {:.3}", h.rms);
+    assert!(h.max <= 6.0, "{mode:?}: heading max {:.3}", h.max);
     let (pitch, roll) = tilt_errors(&r);
     assert!(pitch.rms <= 1.0, "pitch RMS {:.3}", pitch.rms);
     assert!(roll.rms <= 1.0, "roll RMS {:.3}", roll.rms);
@@ -67,7 +74,10 @@ fn a_drive_meets_the_targets_with_the_daemons_own_calibration() {
     let truth = Scenario::drive().gyro_bias_dps;
     for i in 0..3 {
         let e = b[i].as_f64().unwrap() - truth[i];
-        assert!(e.abs() < 0.05, "gyro bias axis {i} off by {e:.3} deg/s");
+        assert!(
+            e.abs() < 0.05,
+            "{mode:?}: gyro bias axis {i} off by {e:.3} deg/s"
+        );
     }
     // rate of turn is reported: the first left turn is +8°/s counter-clockwise
     let turning = r
@@ -93,21 +103,24 @@ fn accelerometer_only_tilt_is_what_the_filter_beats_in_a_car() {
 
 #[test]
 fn still_and_slow_scenarios_get_no_worse_than_tilt() {
-    for sc in [Scenario::paper(), Scenario::tumble()] {
-        let a = run(&sc, 7, None, Mode::Ahrs);
+    for (sc, mode) in [Scenario::paper(), Scenario::tumble()]
+        .into_iter()
+        .flat_map(|sc| [(sc.clone(), Mode::Ahrs), (sc, Mode::Vqf)])
+    {
+        let a = run(&sc, 7, None, mode);
         let t = run(&sc, 7, None, Mode::Tilt);
         let ha = stats_after(&a.track(), 40.0, 180.0);
         let ht = stats_after(&t.track(), 40.0, 180.0);
         assert!(
             ha.rms <= ht.rms,
-            "{}: ahrs RMS {:.3} vs tilt {:.3}",
+            "{} {mode:?}: RMS {:.3} vs tilt {:.3}",
             sc.name,
             ha.rms,
             ht.rms
         );
         assert!(
             ha.max <= ht.max + 0.3,
-            "{}: ahrs max {:.3} vs tilt {:.3}",
+            "{} {mode:?}: max {:.3} vs tilt {:.3}",
             sc.name,
             ha.max,
             ht.max

@@ -1,5 +1,6 @@
 //! BROAD's real recordings (`../shared/data/broad` beside the checkout)
-//! through the pipeline in `vqf` mode, warm-started from the state trial 01
+//! through the pipeline in the default configuration (`vqf` mode),
+//! warm-started from the state trial 01
 //! left, against VQF given the dataset's own calibration. Skipped, saying
 //! so, where the data is not there.
 
@@ -23,11 +24,12 @@ fn trial(dir: &std::path::Path, name: &str) -> Trial {
     load_trial(&dir.join(format!("{name}.csv.gz"))).unwrap_or_else(|e| panic!("{e}"))
 }
 
-fn vqf_mode() -> CoreConfig {
-    let mut cfg = headingd::config::validate::validate(&headingd::config::parse("", "t").unwrap())
+/// The configuration a daemon runs with no configuration file.
+fn defaults() -> CoreConfig {
+    let cfg = headingd::config::validate::validate(&headingd::config::parse("", "t").unwrap())
         .unwrap()
         .core;
-    cfg.attitude.mode = Mode::Vqf;
+    assert_eq!(cfg.attitude.mode, Mode::Vqf, "the default attitude mode");
     cfg
 }
 
@@ -36,9 +38,9 @@ fn metrics(t: &Trial, q: &[Option<[f64; 4]>]) -> TrialMetrics {
 }
 
 #[test]
-fn vqf_mode_warm_start_is_within_vqfs_figures_on_rotation_translation_and_vibration() {
+fn the_default_warm_start_is_within_vqfs_figures_on_rotation_translation_and_vibration() {
     let Some(dir) = data_dir() else { return };
-    let cfg = vqf_mode();
+    let cfg = defaults();
     let first = trial(&dir, "01_undisturbed_slow_rotation_A");
     let state = run_headingd(&first, &cfg, &Start::Cold)
         .state
@@ -90,7 +92,7 @@ fn vqf_mode_warm_start_is_within_vqfs_figures_on_rotation_translation_and_vibrat
 fn a_cold_start_gives_a_heading_to_nearly_every_movement_sample() {
     let Some(dir) = data_dir() else { return };
     let t = trial(&dir, "26_disturbed_phone_vibration_A");
-    let m = metrics(&t, &run_headingd(&t, &vqf_mode(), &Start::Cold).quat);
+    let m = metrics(&t, &run_headingd(&t, &defaults(), &Start::Cold).quat);
     // measured 3.1 %; the target is at most 5 %
     assert!(m.missing_share() < 0.05, "{m:?}");
     assert!(m.inclination_rmse_deg < 0.9, "{m:?}");

@@ -5,14 +5,17 @@
 //!
 //! VectorNav and HiPNUC send no date, so the daemon stamps their samples
 //! with the host time of the read; fed faster than real time, the
-//! calibration (whose windows are seconds of sample time) cannot settle.
-//! So the live path checks everything that comes from the bytes alone, and
+//! calibration (whose windows are seconds of sample time) cannot settle,
+//! and no gyro filter can follow the motion on that clock. So the live path
+//! checks everything that comes from the bytes alone (attitude in `tilt`
+//! mode: pitch and roll are the accelerometer's, sample by sample), and
 //! the heading is checked through the same decoder and core with the
 //! module's real 10 Hz clock, as `headingd replay` of a capture runs it.
 
 use crate::support;
 
 use headingd::harness::scenario_config;
+use headingd_core::attitude::Mode;
 use headingd_core::pipeline::Pipeline;
 use headingd_core::protocol::{Protocol, ProtocolSetting};
 use headingd_core::report::Record;
@@ -24,7 +27,10 @@ fn run(p: Protocol, setting: ProtocolSetting) {
     let sc = Scenario::tumble();
     let sim = generate(&sc, 1);
     support::runtime().block_on(async {
-        let mut live = support::start(&sc, "proto", |c| c.core.protocol = setting);
+        let mut live = support::start(&sc, "proto", |c| {
+            c.core.protocol = setting;
+            c.core.attitude.mode = Mode::Tilt;
+        });
         let mut c = support::client(&live.cfg).await;
         let w = support::feed(&mut live.link, p, &sc, &sim, 0.0);
         let (att, _) = support::collect(&mut c, sim.len()).await;

@@ -208,10 +208,13 @@ impl Pipeline {
 
     /// Forgets a cycle still waiting for packets (the device went silent or
     /// was reopened), so no sample mixes packets from before and after a
-    /// gap. The calibration is kept.
+    /// gap, and the attitude starts afresh from the next samples (the gyro
+    /// did not follow the motion across the gap). The calibration and the
+    /// gyro bias are kept.
     pub fn discard_partial(&mut self) {
         self.decoder.finish(&mut self.samples);
         self.samples.clear();
+        self.attitude.restart();
         self.timebase.restart();
         self.module_clock = Default::default();
     }

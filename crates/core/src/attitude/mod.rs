@@ -23,11 +23,10 @@ use vqf::{VqfAhrs, VqfConfig};
 pub enum Mode {
     /// The paper's: accelerometer-only tilt, every sample on its own.
     Tilt,
-    /// Gyro-aided EKF ([`ahrs`]; the default); tilt for samples without
-    /// a gyro.
+    /// Gyro-aided EKF ([`ahrs`]); tilt for samples without a gyro.
     Ahrs,
-    /// VQF with the self-checking car model ([`vqf`]); tilt for samples
-    /// without a gyro.
+    /// VQF with the self-checking car model ([`vqf`]; the default); tilt
+    /// for samples without a gyro.
     Vqf,
 }
 
@@ -45,7 +44,7 @@ pub struct AttitudeConfig {
 impl Default for AttitudeConfig {
     fn default() -> AttitudeConfig {
         AttitudeConfig {
-            mode: Mode::Ahrs,
+            mode: Mode::Vqf,
             ahrs: AhrsConfig::default(),
             vqf: VqfConfig::default(),
         }
@@ -64,6 +63,7 @@ pub struct Solved {
 /// The attitude stage of the pipeline: after calibration, before the report.
 #[derive(Clone, Debug)]
 pub struct AttitudeEngine {
+    cfg: AttitudeConfig,
     mode: Mode,
     ahrs: Ahrs,
     vqf: VqfAhrs,
@@ -73,6 +73,7 @@ impl AttitudeEngine {
     /// An engine with nothing seen yet.
     pub fn new(cfg: &AttitudeConfig) -> AttitudeEngine {
         AttitudeEngine {
+            cfg: *cfg,
             mode: cfg.mode,
             ahrs: Ahrs::new(cfg.ahrs),
             vqf: VqfAhrs::new(cfg.vqf),
@@ -142,6 +143,18 @@ impl AttitudeEngine {
             Mode::Ahrs => Some(self.ahrs.gyro_bias_dps()),
             Mode::Vqf => Some(self.vqf.gyro_bias_dps()),
             Mode::Tilt => None,
+        }
+    }
+
+    /// Starts the filters again from the next sample, keeping the gyro
+    /// bias: across a gap in the stream (a reopened device, a silence) the
+    /// gyro has not followed the motion, so the attitude is found afresh.
+    pub fn restart(&mut self) {
+        let bias = self.gyro_bias_dps();
+        self.ahrs = Ahrs::new(self.cfg.ahrs);
+        self.vqf = VqfAhrs::new(self.cfg.vqf);
+        if let Some(b) = bias {
+            self.set_gyro_bias_dps(&b);
         }
     }
 
