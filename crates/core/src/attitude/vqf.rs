@@ -179,8 +179,8 @@ struct GyroTiming {
 }
 
 /// Adaptation gain of the gyro timing, per second of turning: the same
-/// learning time whatever the sample rate (0.002 a sample at 10 Hz).
-const TIMING_GAIN_PER_S: f64 = 0.02;
+/// learning time whatever the sample rate (0.01 a sample at 10 Hz).
+const TIMING_GAIN_PER_S: f64 = 0.1;
 
 impl GyroTiming {
     /// The rate to integrate over this step, rad/s.
