@@ -171,6 +171,7 @@ pub fn run(a: Args) -> Result<(), String> {
                 .state;
                 let tilt = run_scenario(&sc, 1, EstimatorKind::Als, Mode::Tilt, st.as_ref());
                 let ahrs = run_scenario(&sc, 1, EstimatorKind::Als, Mode::Ahrs, st.as_ref());
+                let vqf = run_scenario(&sc, 1, EstimatorKind::Als, Mode::Vqf, st.as_ref());
                 let text = chart(
                     "Drive (seed 1), restored calibration: |heading error|",
                     sc.duration_s,
@@ -186,6 +187,11 @@ pub fn run(a: Args) -> Result<(), String> {
                             label: "ahrs (car model)",
                             colour: "#1f77b4",
                             points: &ahrs.track,
+                        },
+                        Series {
+                            label: "vqf (car model, the default)",
+                            colour: "#2ca02c",
+                            points: &vqf.track,
                         },
                     ],
                 );
