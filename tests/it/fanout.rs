@@ -34,15 +34,25 @@ async fn read_all(c: &mut Client, n: usize) -> (Vec<String>, usize) {
 /// they must all finish while the stalled one is still connected.
 fn every_reader_gets_everything(batch_ms: f64, speed: f64, clients: usize) {
     crate::common::runtime().block_on(async {
-        let sc = Scenario::tumble();
+        let mut sc = Scenario::tumble();
+        // Fed as fast as the daemon takes it, a reader descheduled on a
+        // busy machine falls behind by as many records as the daemon makes
+        // meanwhile: it gets room for a few thousand (and the stream is
+        // long enough that the client that never reads still overflows).
+        let (queue, buffer) = if speed == 0.0 {
+            sc.duration_s = 1000.0;
+            (8192, 1 << 20)
+        } else {
+            (64, 65536)
+        };
         let dir = TempDir::new("fanout").unwrap();
         let mut link = PtyLink::open(Some(&dir.0.join("imu0"))).unwrap();
         let mut cfg = scenario_config(&sc, link.path(), &dir.0);
         cfg.service.batch = Duration::from_secs_f64(batch_ms / 1000.0);
         // the stalled client falls behind soon, and is not dropped before
         // the readers are through
-        cfg.client_queue = 64;
-        cfg.service.client_buffer_bytes = 65536;
+        cfg.client_queue = queue;
+        cfg.service.client_buffer_bytes = buffer;
         cfg.client_timeout = Duration::from_secs(3600);
         let daemon = DaemonHandle::start(cfg.clone()).unwrap();
         let stalled = tokio::net::UnixStream::connect(&cfg.socket).await.unwrap();
