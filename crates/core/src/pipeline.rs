@@ -251,6 +251,10 @@ impl Pipeline {
         self.last_time = Some(s.time);
         self.last_module_time = s.module_time;
         let level = quiet_accel(s);
+        if let Some(w) = &s.gyro_dps {
+            let bias = self.attitude.gyro_bias_dps().unwrap_or_default();
+            self.calibrator.turned(&((w - bias) * dt_s));
+        }
         let mut mag = s
             .mag_raw
             .and_then(|raw| self.calibrator.update(&raw, level.as_ref(), s.time));

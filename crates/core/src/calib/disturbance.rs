@@ -124,6 +124,14 @@ impl Detector {
         }
     }
 
+    /// Enters a disturbance on `side` found by another test; it is left
+    /// as any other.
+    pub fn enter(&mut self, side: Disturbance) -> Disturbance {
+        self.state = Some(side);
+        self.calm = 0;
+        side
+    }
+
     /// The current judgement.
     pub fn state(&self) -> Disturbance {
         self.state.unwrap_or(Disturbance::None)

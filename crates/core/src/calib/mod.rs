@@ -258,7 +258,36 @@ pub struct Calibrator {
     /// Before the scale is known: the readings so far, waiting for one to
     /// be confirmed by the next.
     unconfirmed: Vec<Seen>,
+    /// How the body has turned since the scale was set (from the gyro,
+    /// [`Calibrator::turned`]); `None` without a gyro.
+    turned: Option<nalgebra::UnitQuaternion<f64>>,
+    /// The field is judged against its magnitude at rest ([`STILL_TURN_DEG`]).
+    rest_armed: bool,
+    /// The largest relative change of the field's magnitude from the
+    /// field at rest while a change found so lasts.
+    rest_change: f64,
+    /// A recent raw reading judged so (counts), when, and how the body
+    /// had turned then.
+    rest_ref: Option<(Timestamp, Vector3<f64>, nalgebra::UnitQuaternion<f64>)>,
 }
+
+/// Until the body has turned this far (degrees) since the scale was set,
+/// and before any fit is determined, the field's magnitude is judged
+/// against the scale (the magnitude of the first readings): at one
+/// orientation the raw field's magnitude cannot change whatever the
+/// sensor's calibration, so a change is a disturbance (a magnet brought
+/// close). A disturbance found so stays judged so until it is gone.
+pub const STILL_TURN_DEG: f64 = 15.0;
+/// While the body is still and has turned less than this (degrees) since
+/// a reading of the last [`REST_REF_S`], the raw field's direction is
+/// judged against that reading too, not only its magnitude.
+pub const STILL_VECTOR_DEG: f64 = 5.0;
+/// A change from the field at rest this large (relative magnitude) is a
+/// strong field close by: while it lasts nothing is learned from it, even
+/// where its magnitude passes through the old one.
+pub const LARGE_CHANGE: f64 = 0.3;
+/// How old the reading the direction is judged against may grow, s.
+pub const REST_REF_S: f64 = 1.0;
 
 /// No calibration is published before the samples have reached this many
 /// distinct cells of raw space: nine unknowns need nine different points.
@@ -277,7 +306,10 @@ const SCALE_READINGS: usize = 10;
 #[derive(Clone, Copy, Debug)]
 struct Seen {
     raw: Vector3<f64>,
+    /// The judgement served.
     dist: Disturbance,
+    /// The disturbance test's own (`dist` may hold a change past it).
+    flagged: Disturbance,
     ratio: f64,
     /// Whether a flagged reading is refused (the fit is trusted or given).
     gating: bool,
@@ -338,6 +370,10 @@ impl Calibrator {
             challenger: None,
             previous: None,
             unconfirmed: Vec::new(),
+            turned: None,
+            rest_armed: false,
+            rest_change: 0.0,
+            rest_ref: None,
         }
     }
 
@@ -350,6 +386,19 @@ impl Calibrator {
         self.given = true;
         self.fixed = true;
         self.status = MagStatus::Normal;
+    }
+
+    /// Notes that the body turned by the rotation vector `step_deg` (body
+    /// axes, degrees: the gyro's rate, less its bias, times the step)
+    /// before the next reading.
+    pub fn turned(&mut self, step_deg: &Vector3<f64>) {
+        if step_deg.iter().all(|v| v.is_finite()) && self.scale.is_some() {
+            let step = nalgebra::UnitQuaternion::from_scaled_axis(step_deg.map(f64::to_radians));
+            let q = self
+                .turned
+                .get_or_insert_with(nalgebra::UnitQuaternion::identity);
+            *q *= step;
+        }
     }
 
     /// The estimator configured.
@@ -389,8 +438,36 @@ impl Calibrator {
         }
         let field = self.cfg.field_strength;
         let before = self.current.map(|c| c.apply(raw));
-        let ratio = before.map_or(f64::NAN, |b| b.norm() / field);
-        let dip = before.and_then(|b| {
+        // before a fit is determined, and while the body has not turned,
+        // the field is judged against its magnitude at rest
+        let change_under_way =
+            self.detector.state() != Disturbance::None || self.challenger.is_some();
+        let was_rest_armed = self.rest_armed;
+        // without a gyro, nothing says the body has not turned
+        let turned_deg = self
+            .turned
+            .map_or(f64::INFINITY, |q| q.angle().to_degrees());
+        self.rest_armed = matches!(self.engine, Engine::Als(_))
+            && !self.determined
+            && !self.given
+            && self.scale.is_some()
+            && (turned_deg < STILL_TURN_DEG || self.rest_armed && change_under_way);
+        if was_rest_armed && !self.rest_armed {
+            // the dip learned at rest was the uncorrected field's
+            self.detector = Detector::expecting(self.cfg.expected_dip_deg);
+        }
+        let ratio = match (before, self.scale) {
+            (Some(b), _) => b.norm() / field,
+            (None, Some(s)) if self.rest_armed => raw.norm() / s,
+            _ => f64::NAN,
+        };
+        // the field at rest, uncorrected, is what the dip is judged on
+        // before any calibration is published
+        let stand_in = match self.scale {
+            Some(sc) if before.is_none() && self.rest_armed => Some(raw * (field / sc)),
+            _ => before,
+        };
+        let dip = stand_in.and_then(|b| {
             accel_g
                 .and_then(|a| crate::geometry::heading_deg(a, &b))
                 .map(|x| x.1)
@@ -399,20 +476,80 @@ impl Calibrator {
         // one given or restored) ...
         let armed = match self.engine {
             Engine::Rls(_) => self.trusted,
-            Engine::Als(_) => self.trusted || self.given || self.determined,
+            Engine::Als(_) => self.trusted || self.given || self.determined || self.rest_armed,
             Engine::Fixed => true,
         };
         // ... but until the fit is trusted it may itself be what is off:
         // what it flags is still learned from
         let gating = match self.engine {
-            Engine::Als(_) => self.trusted || self.given,
+            // a change from the field at rest is no part of the sensor's
+            // calibration: it is learned on the side
+            Engine::Als(_) => self.trusted || self.given || self.rest_armed,
             _ => armed,
         };
-        let margin = self.disturbance_margin();
-        let dist = self.detector.update(&margin, armed, ratio, dip);
+        let mut margin = self.disturbance_margin();
+        if self.rest_armed {
+            // the field at one place says what it is there only: a module
+            // moved about a room sees it that much apart
+            margin.magnitude_pct = margin.magnitude_pct.max(self.cfg.gate_pct);
+        }
+        let mut flagged = self.detector.update(&margin, armed, ratio, dip);
+        if self.rest_armed {
+            // the body is still (quiet accelerometer) and has hardly
+            // turned: the raw field cannot have moved further than that
+            // turn, on any plausible soft iron, and the margin allow
+            // (against a reading of the last [`REST_REF_S`], so that the
+            // gyro's drift and the room's field elsewhere do not count)
+            let renew = match self.rest_ref {
+                Some((t, _, _)) => {
+                    flagged == Disturbance::None && (time < t || time.secs_since(t) >= REST_REF_S)
+                }
+                None => true,
+            };
+            let now = self
+                .turned
+                .unwrap_or_else(nalgebra::UnitQuaternion::identity);
+            if renew {
+                self.rest_ref = Some((time, *raw, now));
+            }
+            let (r, turn) = self
+                .rest_ref
+                .map_or((*raw, 0.0), |(_, r, q)| (r, q.angle_to(&now)));
+            let allow = margin.magnitude_pct / 100.0 + turn * MAX_AXIS_RATIO;
+            if flagged == Disturbance::None
+                && accel_g.is_some()
+                && turn.to_degrees() < STILL_VECTOR_DEG
+                && (raw - r).norm() > allow * r.norm()
+            {
+                flagged = self.detector.enter(if raw.norm() < r.norm() {
+                    Disturbance::Low
+                } else {
+                    Disturbance::High
+                });
+            }
+        } else {
+            self.rest_ref = None;
+        }
+        // a magnitude alone cannot tell the field come back from a change
+        // passing through it: a change from the field at rest is over when
+        // it has not been seen for a while
+        let dist = match &self.challenger {
+            Some(c) if self.rest_armed && flagged == Disturbance::None && c.seen_within(time) => {
+                c.side()
+            }
+            _ => flagged,
+        };
+        self.rest_change = match &self.challenger {
+            Some(_) if self.rest_armed && ratio.is_finite() => {
+                self.rest_change.max((ratio - 1.0).abs())
+            }
+            Some(_) if self.rest_armed => self.rest_change,
+            _ => 0.0,
+        };
         let seen = Seen {
             raw: *raw,
             dist,
+            flagged,
             ratio,
             gating,
             time,
@@ -494,13 +631,18 @@ impl Calibrator {
         let Seen {
             raw,
             dist,
+            flagged,
             ratio,
             gating,
             time,
         } = *seen;
         let h = raw / scale;
         let field = self.cfg.field_strength;
-        let refused = dist != Disturbance::None && gating;
+        let rest_armed = self.rest_armed;
+        // while a large change from the field at rest lasts, what seems
+        // calm may be the change passing through the old magnitude
+        let refused = dist != Disturbance::None && gating
+            || self.rest_armed && self.challenger.is_some() && self.rest_change >= LARGE_CHANGE;
         match &mut self.engine {
             _ if self.fixed => {}
             Engine::Rls(r) => {
@@ -519,8 +661,14 @@ impl Calibrator {
                 if dist != Disturbance::None {
                     // a change that lasts is learned on the side
                     self.challenger
-                        .get_or_insert_with(|| relearn::Challenger::new(a.settings, time))
-                        .learn(&raw, &h, field, time);
+                        .get_or_insert_with(|| {
+                            if rest_armed {
+                                relearn::Challenger::from_rest(a.settings, time)
+                            } else {
+                                relearn::Challenger::new(a.settings, time)
+                            }
+                        })
+                        .learn(&raw, &h, field, time, flagged);
                 } else if self.challenger.as_ref().is_some_and(|c| c.gone(time)) {
                     self.challenger = None;
                 }
@@ -714,7 +862,7 @@ impl Calibrator {
     /// calibrator vouches for (its fit is trusted, or the calibration was
     /// given or restored); before that the fit itself may be what is off.
     pub fn field_vouched(&self) -> bool {
-        self.fixed || self.given || self.trusted
+        self.fixed || self.given || self.trusted || self.rest_armed
     }
 
     /// The bound "N" promises, 95 %, degrees.
@@ -739,6 +887,13 @@ impl Calibrator {
         if let Some(m) = self.misfit {
             let widened = (MISFIT_MARGIN * 100.0 * m).min(MAX_WIDENED_PCT);
             d.magnitude_pct = d.magnitude_pct.max(widened);
+        }
+        // one sample is judged: its noise must not reach the margin
+        if let (Some(v), Some(scale)) = (self.noise_var(), self.scale) {
+            let sigma = v.iter().copied().fold(0.0, f64::max).sqrt() / scale;
+            if sigma.is_finite() {
+                d.magnitude_pct += NOISE_MARGIN_SIGMAS * 100.0 * sigma;
+            }
         }
         d
     }
@@ -916,6 +1071,8 @@ pub const MAX_AXIS_RATIO: f64 = 2.0;
 pub const ADOPT_BOUND_DEG: f64 = 60.0;
 /// Disturbance margin per unit of relative misfit of the fit in use.
 const MISFIT_MARGIN: f64 = 6.5;
+/// The disturbance margin grows by this many noise σ of one reading.
+const NOISE_MARGIN_SIGMAS: f64 = 3.0;
 /// The misfit widens the margin to at most this, % of the field: a fit
 /// that bad has learned two fields (a change), not one noisy one.
 const MAX_WIDENED_PCT: f64 = 20.0;

@@ -13,6 +13,7 @@
 
 use super::als::{AlsSettings, Solution, StagedAls};
 use super::coverage::Coverage;
+use super::disturbance::Disturbance;
 use super::{determined_fit, offset_within_field};
 use crate::time::Timestamp;
 use nalgebra::Vector3;
@@ -52,6 +53,11 @@ pub struct Challenger {
     last_flagged: Timestamp,
     learned: u64,
     learned_at_solve: u64,
+    /// The side the test last flagged.
+    side: Disturbance,
+    /// The change was found against the field at rest (no calibration
+    /// yet): it may have been found while still under way.
+    from_rest: bool,
 }
 
 impl Challenger {
@@ -64,15 +70,29 @@ impl Challenger {
             last_flagged: time,
             learned: 0,
             learned_at_solve: 0,
+            side: Disturbance::High,
+            from_rest: false,
         }
     }
 
-    /// Learns from a flagged sample (`raw` in counts, `h` normalised).
-    pub fn learn(&mut self, raw: &Vector3<f64>, h: &Vector3<f64>, field: f64, time: Timestamp) {
+    /// Learns from a sample of the change (`raw` in counts, `h`
+    /// normalised); `flagged` is the disturbance test's own judgement of it
+    /// (a change may be held past it).
+    pub fn learn(
+        &mut self,
+        raw: &Vector3<f64>,
+        h: &Vector3<f64>,
+        field: f64,
+        time: Timestamp,
+        flagged: Disturbance,
+    ) {
         if time < self.started || time.secs_since(self.started) >= RESTART_S {
             *self = Challenger::new(self.als.settings, time);
         }
-        self.last_flagged = time;
+        if flagged != Disturbance::None {
+            self.last_flagged = time;
+            self.side = flagged;
+        }
         self.als.observe(raw, field);
         if self.coverage.count(h) < self.als.settings.duplicate_cap {
             self.als.learn(h);
@@ -86,6 +106,19 @@ impl Challenger {
     pub fn gone(&self, time: Timestamp) -> bool {
         time >= self.last_flagged && time.secs_since(self.last_flagged) >= CALM_DROP_S
             || time < self.started
+    }
+
+    /// A challenger for a change found against the field at rest.
+    pub fn from_rest(settings: AlsSettings, time: Timestamp) -> Challenger {
+        Challenger {
+            from_rest: true,
+            ..Challenger::new(settings, time)
+        }
+    }
+
+    /// Whether the change was flagged within the last [`STILL_THERE_S`].
+    pub fn seen_within(&self, time: Timestamp) -> bool {
+        time >= self.last_flagged && time.secs_since(self.last_flagged) <= STILL_THERE_S
     }
 
     /// Fits the challenger (once a second, when it learned something new)
@@ -115,6 +148,17 @@ impl Challenger {
         let prior = StagedAls::prior_of(None, scale, field);
         let s = self.als.solve(var, scale, field, &prior, up, raw_now)?;
         let cal = s.calibration;
+        if s.misfit > MAX_MISFIT && self.from_rest {
+            // no one field explains what was learned: the change was still
+            // under way (a magnet being brought close) when it was found;
+            // learn it again from here
+            let (last_flagged, side) = (self.last_flagged, self.side);
+            *self = Challenger::new(self.als.settings, time);
+            self.last_flagged = last_flagged;
+            self.side = side;
+            self.from_rest = true;
+            return None;
+        }
         let covered = self.coverage.fraction(|h| cal.apply(&(h * scale)));
         (determined_fit(&s, n_bound_deg)
             && 2.0 * s.sigma_deg <= MAX_BOUND_DEG
@@ -130,6 +174,11 @@ impl Challenger {
     /// estimator and the directions it has seen.
     pub fn into_parts(self) -> (StagedAls, Coverage) {
         (self.als, self.coverage)
+    }
+
+    /// The side the disturbance test last flagged the change on.
+    pub fn side(&self) -> Disturbance {
+        self.side
     }
 
     /// When the change began.
