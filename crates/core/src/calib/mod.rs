@@ -223,6 +223,8 @@ pub struct Calibrator {
     coverage_ticks: u32,
     /// Exponentially weighted mean of (|B|/field - 1)².
     misfit_sq: Option<f64>,
+    /// Exponentially weighted mean of |B|/field - 1, the same samples.
+    misfit_mean: Option<f64>,
     /// One calibration per second of sample time, oldest first.
     history: VecDeque<(Timestamp, Calibration)>,
     change_deg: Option<f64>,
@@ -263,6 +265,10 @@ pub struct Calibrator {
     turned: Option<nalgebra::UnitQuaternion<f64>>,
     /// The field is judged against its magnitude at rest ([`STILL_TURN_DEG`]).
     rest_armed: bool,
+    /// The field at rest has been seen steady for [`REST_KNOWN_S`].
+    rest_known: bool,
+    /// Since when, and from which raw reading, it has been steady.
+    rest_steady: Option<(Timestamp, Vector3<f64>)>,
     /// The largest relative change of the field's magnitude from the
     /// field at rest while a change found so lasts.
     rest_change: f64,
@@ -272,7 +278,8 @@ pub struct Calibrator {
 }
 
 /// Until the body has turned this far (degrees) since the scale was set,
-/// and before any fit is determined, the field's magnitude is judged
+/// and before any fit is determined, once the raw field has been seen
+/// steady at rest ([`REST_KNOWN_S`]), the field's magnitude is judged
 /// against the scale (the magnitude of the first readings): at one
 /// orientation the raw field's magnitude cannot change whatever the
 /// sensor's calibration, so a change is a disturbance (a magnet brought
@@ -286,6 +293,9 @@ pub const STILL_VECTOR_DEG: f64 = 5.0;
 /// strong field close by: while it lasts nothing is learned from it, even
 /// where its magnitude passes through the old one.
 pub const LARGE_CHANGE: f64 = 0.3;
+/// The field at rest is what it is judged against once the raw field has
+/// stayed within `gate_pct` of one reading this long, s.
+pub const REST_KNOWN_S: f64 = 1.0;
 /// How old the reading the direction is judged against may grow, s.
 pub const REST_REF_S: f64 = 1.0;
 
@@ -349,6 +359,7 @@ impl Calibrator {
             coverage_points: 0,
             coverage_ticks: 0,
             misfit_sq: None,
+            misfit_mean: None,
             history: VecDeque::new(),
             change_deg: None,
             last_tick: None,
@@ -372,6 +383,8 @@ impl Calibrator {
             unconfirmed: Vec::new(),
             turned: None,
             rest_armed: false,
+            rest_known: false,
+            rest_steady: None,
             rest_change: 0.0,
             rest_ref: None,
         }
@@ -443,6 +456,15 @@ impl Calibrator {
         let change_under_way =
             self.detector.state() != Disturbance::None || self.challenger.is_some();
         let was_rest_armed = self.rest_armed;
+        // the field at rest is known once it has been seen steady for a while
+        if !self.rest_known && self.scale.is_some() && self.turned.is_some() {
+            match self.rest_steady {
+                Some((t0, r)) if (raw - r).norm() <= self.cfg.gate_pct / 100.0 * r.norm() => {
+                    self.rest_known = time >= t0 && time.secs_since(t0) >= REST_KNOWN_S;
+                }
+                _ => self.rest_steady = Some((time, *raw)),
+            }
+        }
         // without a gyro, nothing says the body has not turned
         let turned_deg = self
             .turned
@@ -450,7 +472,7 @@ impl Calibrator {
         self.rest_armed = matches!(self.engine, Engine::Als(_))
             && !self.determined
             && !self.given
-            && self.scale.is_some()
+            && self.rest_known
             && (turned_deg < STILL_TURN_DEG || self.rest_armed && change_under_way);
         if was_rest_armed && !self.rest_armed {
             // the dip learned at rest was the uncorrected field's
@@ -573,6 +595,8 @@ impl Calibrator {
             let r = b.norm() / field - 1.0;
             let m = self.misfit_sq.get_or_insert(r * r);
             *m += MISFIT_WEIGHT * (r * r - *m);
+            let m = self.misfit_mean.get_or_insert(r);
+            *m += MISFIT_WEIGHT * (r - *m);
         }
         self.status = match dist {
             Disturbance::Low => MagStatus::Low,
@@ -721,6 +745,7 @@ impl Calibrator {
             .noise_var()
             .unwrap_or([0.0; 3])
             .map(|v| v / (scale * scale));
+        let spread = self.spread();
         if let Engine::Als(a) = &mut self.engine {
             if self.counters.learned != self.learned_at_tick && self.coverage.points() >= MIN_POINTS
             {
@@ -730,10 +755,7 @@ impl Calibrator {
                     Some(s)
                         if determined_fit(&s, self.cfg.n_bound_deg)
                             && (self.determined
-                                || predicts_better(
-                                    a.predictors.rms(s.stage),
-                                    self.misfit_sq.map(f64::sqrt),
-                                ))
+                                || predicts_better(a.predictors.rms(s.stage), spread))
                             && (offset_within_field(&s.calibration, field)
                                 || self
                                     .coverage
@@ -744,6 +766,7 @@ impl Calibrator {
                         if !self.determined {
                             // the misfit so far measured the stand-in
                             self.misfit_sq = None;
+                            self.misfit_mean = None;
                         }
                         self.determined = true;
                     }
@@ -796,6 +819,15 @@ impl Calibrator {
         }
     }
 
+    /// How far the recent field's magnitude spreads about its own mean,
+    /// relative RMS: the uncorrected stand-in's misfit to a sphere of its
+    /// own radius (the scale set at rest need not be the field's elsewhere,
+    /// and a wrong radius turns no heading).
+    fn spread(&self) -> Option<f64> {
+        let (sq, mean) = (self.misfit_sq?, self.misfit_mean?);
+        Some((sq - mean * mean).max(0.0).sqrt())
+    }
+
     /// Serves the solution `s`: its calibration, stage and figures.
     fn adopt(&mut self, s: &als::Solution) {
         self.current = Some(s.calibration);
@@ -831,6 +863,7 @@ impl Calibrator {
         self.given = false;
         self.trusted = false;
         self.misfit_sq = None;
+        self.misfit_mean = None;
         self.history.clear();
         self.learned_at_tick = self.counters.learned;
         self.detector = Detector::expecting(self.cfg.expected_dip_deg);
