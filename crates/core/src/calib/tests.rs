@@ -400,3 +400,50 @@ fn normal_needs_a_converged_fit_and_the_misfit_within_the_bound() {
     assert!(!trusted_als(Some(2.3), Some(0.4), &c, true));
     assert!(!trusted_als(None, None, &c, true));
 }
+
+/// A module lying still at 100 Hz (the gyro says so when `gyro`), its
+/// raw field `rest` for 3 s, then `rest + magnet` for 1 s.
+fn magnet_brought_to_a_still_module(
+    gyro: bool,
+    magnet: Vector3<f64>,
+) -> (Calibrator, Vec<MagStatus>) {
+    let mut c = Calibrator::new(cfg(EstimatorKind::Als, 1.0));
+    let rest = Vector3::new(180.0, 40.0, -410.0);
+    let up = Vector3::z();
+    let mut after = Vec::new();
+    for i in 0..400 {
+        if gyro {
+            c.turned(&Vector3::new(0.0, 0.0, 0.001));
+        }
+        let raw = if i < 300 { rest } else { rest + magnet };
+        c.update(&raw, Some(&up), Timestamp(i * 10_000));
+        if i >= 300 {
+            after.push(c.status());
+        }
+    }
+    (c, after)
+}
+
+#[test]
+fn a_magnet_brought_to_a_still_module_is_flagged_before_any_fit() {
+    // 30 % stronger: flagged at once, nothing learned from it
+    let (c, after) = magnet_brought_to_a_still_module(true, Vector3::new(40.0, 10.0, -100.0));
+    assert!(after.iter().all(|s| *s == MagStatus::High), "{after:?}");
+    assert!(c.counters().rejected_disturbance >= 100);
+    assert!(c.relearning(), "the change is learned on the side");
+    // the same magnitude, the direction turned by 25° with the gyro still
+    let (_, after) = magnet_brought_to_a_still_module(true, Vector3::new(190.0, 0.0, 80.0));
+    assert!(
+        after
+            .iter()
+            .all(|s| matches!(s, MagStatus::Low | MagStatus::High)),
+        "{after:?}"
+    );
+    // without a gyro nothing says the module did not turn
+    let (c, after) = magnet_brought_to_a_still_module(false, Vector3::new(40.0, 10.0, -100.0));
+    assert!(
+        after.iter().all(|s| *s == MagStatus::Calibrating),
+        "{after:?}"
+    );
+    assert_eq!(c.counters().rejected_disturbance, 0);
+}
