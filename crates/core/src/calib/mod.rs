@@ -223,6 +223,8 @@ pub struct Calibrator {
     coverage_ticks: u32,
     /// Exponentially weighted mean of (|B|/field - 1)².
     misfit_sq: Option<f64>,
+    /// Exponentially weighted mean of |B|/field - 1, the same samples.
+    misfit_mean: Option<f64>,
     /// One calibration per second of sample time, oldest first.
     history: VecDeque<(Timestamp, Calibration)>,
     change_deg: Option<f64>,
@@ -258,7 +260,44 @@ pub struct Calibrator {
     /// Before the scale is known: the readings so far, waiting for one to
     /// be confirmed by the next.
     unconfirmed: Vec<Seen>,
+    /// How the body has turned since the scale was set (from the gyro,
+    /// [`Calibrator::turned`]); `None` without a gyro.
+    turned: Option<nalgebra::UnitQuaternion<f64>>,
+    /// The field is judged against its magnitude at rest ([`STILL_TURN_DEG`]).
+    rest_armed: bool,
+    /// The field at rest has been seen steady for [`REST_KNOWN_S`].
+    rest_known: bool,
+    /// Since when, and from which raw reading, it has been steady.
+    rest_steady: Option<(Timestamp, Vector3<f64>)>,
+    /// The largest relative change of the field's magnitude from the
+    /// field at rest while a change found so lasts.
+    rest_change: f64,
+    /// A recent raw reading judged so (counts), when, and how the body
+    /// had turned then.
+    rest_ref: Option<(Timestamp, Vector3<f64>, nalgebra::UnitQuaternion<f64>)>,
 }
+
+/// Until the body has turned this far (degrees) since the scale was set,
+/// and before any fit is determined, once the raw field has been seen
+/// steady at rest ([`REST_KNOWN_S`]), the field's magnitude is judged
+/// against the scale (the magnitude of the first readings): at one
+/// orientation the raw field's magnitude cannot change whatever the
+/// sensor's calibration, so a change is a disturbance (a magnet brought
+/// close). A disturbance found so stays judged so until it is gone.
+pub const STILL_TURN_DEG: f64 = 15.0;
+/// While the body is still and has turned less than this (degrees) since
+/// a reading of the last [`REST_REF_S`], the raw field's direction is
+/// judged against that reading too, not only its magnitude.
+pub const STILL_VECTOR_DEG: f64 = 5.0;
+/// A change from the field at rest this large (relative magnitude) is a
+/// strong field close by: while it lasts nothing is learned from it, even
+/// where its magnitude passes through the old one.
+pub const LARGE_CHANGE: f64 = 0.3;
+/// The field at rest is what it is judged against once the raw field has
+/// stayed within `gate_pct` of one reading this long, s.
+pub const REST_KNOWN_S: f64 = 1.0;
+/// How old the reading the direction is judged against may grow, s.
+pub const REST_REF_S: f64 = 1.0;
 
 /// No calibration is published before the samples have reached this many
 /// distinct cells of raw space: nine unknowns need nine different points.
@@ -277,7 +316,10 @@ const SCALE_READINGS: usize = 10;
 #[derive(Clone, Copy, Debug)]
 struct Seen {
     raw: Vector3<f64>,
+    /// The judgement served.
     dist: Disturbance,
+    /// The disturbance test's own (`dist` may hold a change past it).
+    flagged: Disturbance,
     ratio: f64,
     /// Whether a flagged reading is refused (the fit is trusted or given).
     gating: bool,
@@ -317,6 +359,7 @@ impl Calibrator {
             coverage_points: 0,
             coverage_ticks: 0,
             misfit_sq: None,
+            misfit_mean: None,
             history: VecDeque::new(),
             change_deg: None,
             last_tick: None,
@@ -338,6 +381,12 @@ impl Calibrator {
             challenger: None,
             previous: None,
             unconfirmed: Vec::new(),
+            turned: None,
+            rest_armed: false,
+            rest_known: false,
+            rest_steady: None,
+            rest_change: 0.0,
+            rest_ref: None,
         }
     }
 
@@ -350,6 +399,19 @@ impl Calibrator {
         self.given = true;
         self.fixed = true;
         self.status = MagStatus::Normal;
+    }
+
+    /// Notes that the body turned by the rotation vector `step_deg` (body
+    /// axes, degrees: the gyro's rate, less its bias, times the step)
+    /// before the next reading.
+    pub fn turned(&mut self, step_deg: &Vector3<f64>) {
+        if step_deg.iter().all(|v| v.is_finite()) && self.scale.is_some() {
+            let step = nalgebra::UnitQuaternion::from_scaled_axis(step_deg.map(f64::to_radians));
+            let q = self
+                .turned
+                .get_or_insert_with(nalgebra::UnitQuaternion::identity);
+            *q *= step;
+        }
     }
 
     /// The estimator configured.
@@ -389,8 +451,45 @@ impl Calibrator {
         }
         let field = self.cfg.field_strength;
         let before = self.current.map(|c| c.apply(raw));
-        let ratio = before.map_or(f64::NAN, |b| b.norm() / field);
-        let dip = before.and_then(|b| {
+        // before a fit is determined, and while the body has not turned,
+        // the field is judged against its magnitude at rest
+        let change_under_way =
+            self.detector.state() != Disturbance::None || self.challenger.is_some();
+        let was_rest_armed = self.rest_armed;
+        // the field at rest is known once it has been seen steady for a while
+        if !self.rest_known && self.scale.is_some() && self.turned.is_some() {
+            match self.rest_steady {
+                Some((t0, r)) if (raw - r).norm() <= self.cfg.gate_pct / 100.0 * r.norm() => {
+                    self.rest_known = time >= t0 && time.secs_since(t0) >= REST_KNOWN_S;
+                }
+                _ => self.rest_steady = Some((time, *raw)),
+            }
+        }
+        // without a gyro, nothing says the body has not turned
+        let turned_deg = self
+            .turned
+            .map_or(f64::INFINITY, |q| q.angle().to_degrees());
+        self.rest_armed = matches!(self.engine, Engine::Als(_))
+            && !self.determined
+            && !self.given
+            && self.rest_known
+            && (turned_deg < STILL_TURN_DEG || self.rest_armed && change_under_way);
+        if was_rest_armed && !self.rest_armed {
+            // the dip learned at rest was the uncorrected field's
+            self.detector = Detector::expecting(self.cfg.expected_dip_deg);
+        }
+        let ratio = match (before, self.scale) {
+            (Some(b), _) => b.norm() / field,
+            (None, Some(s)) if self.rest_armed => raw.norm() / s,
+            _ => f64::NAN,
+        };
+        // the field at rest, uncorrected, is what the dip is judged on
+        // before any calibration is published
+        let stand_in = match self.scale {
+            Some(sc) if before.is_none() && self.rest_armed => Some(raw * (field / sc)),
+            _ => before,
+        };
+        let dip = stand_in.and_then(|b| {
             accel_g
                 .and_then(|a| crate::geometry::heading_deg(a, &b))
                 .map(|x| x.1)
@@ -399,20 +498,80 @@ impl Calibrator {
         // one given or restored) ...
         let armed = match self.engine {
             Engine::Rls(_) => self.trusted,
-            Engine::Als(_) => self.trusted || self.given || self.determined,
+            Engine::Als(_) => self.trusted || self.given || self.determined || self.rest_armed,
             Engine::Fixed => true,
         };
         // ... but until the fit is trusted it may itself be what is off:
         // what it flags is still learned from
         let gating = match self.engine {
-            Engine::Als(_) => self.trusted || self.given,
+            // a change from the field at rest is no part of the sensor's
+            // calibration: it is learned on the side
+            Engine::Als(_) => self.trusted || self.given || self.rest_armed,
             _ => armed,
         };
-        let margin = self.disturbance_margin();
-        let dist = self.detector.update(&margin, armed, ratio, dip);
+        let mut margin = self.disturbance_margin();
+        if self.rest_armed {
+            // the field at one place says what it is there only: a module
+            // moved about a room sees it that much apart
+            margin.magnitude_pct = margin.magnitude_pct.max(self.cfg.gate_pct);
+        }
+        let mut flagged = self.detector.update(&margin, armed, ratio, dip);
+        if self.rest_armed {
+            // the body is still (quiet accelerometer) and has hardly
+            // turned: the raw field cannot have moved further than that
+            // turn, on any plausible soft iron, and the margin allow
+            // (against a reading of the last [`REST_REF_S`], so that the
+            // gyro's drift and the room's field elsewhere do not count)
+            let renew = match self.rest_ref {
+                Some((t, _, _)) => {
+                    flagged == Disturbance::None && (time < t || time.secs_since(t) >= REST_REF_S)
+                }
+                None => true,
+            };
+            let now = self
+                .turned
+                .unwrap_or_else(nalgebra::UnitQuaternion::identity);
+            if renew {
+                self.rest_ref = Some((time, *raw, now));
+            }
+            let (r, turn) = self
+                .rest_ref
+                .map_or((*raw, 0.0), |(_, r, q)| (r, q.angle_to(&now)));
+            let allow = margin.magnitude_pct / 100.0 + turn * MAX_AXIS_RATIO;
+            if flagged == Disturbance::None
+                && accel_g.is_some()
+                && turn.to_degrees() < STILL_VECTOR_DEG
+                && (raw - r).norm() > allow * r.norm()
+            {
+                flagged = self.detector.enter(if raw.norm() < r.norm() {
+                    Disturbance::Low
+                } else {
+                    Disturbance::High
+                });
+            }
+        } else {
+            self.rest_ref = None;
+        }
+        // a magnitude alone cannot tell the field come back from a change
+        // passing through it: a change from the field at rest is over when
+        // it has not been seen for a while
+        let dist = match &self.challenger {
+            Some(c) if self.rest_armed && flagged == Disturbance::None && c.seen_within(time) => {
+                c.side()
+            }
+            _ => flagged,
+        };
+        self.rest_change = match &self.challenger {
+            Some(_) if self.rest_armed && ratio.is_finite() => {
+                self.rest_change.max((ratio - 1.0).abs())
+            }
+            Some(_) if self.rest_armed => self.rest_change,
+            _ => 0.0,
+        };
         let seen = Seen {
             raw: *raw,
             dist,
+            flagged,
             ratio,
             gating,
             time,
@@ -436,6 +595,8 @@ impl Calibrator {
             let r = b.norm() / field - 1.0;
             let m = self.misfit_sq.get_or_insert(r * r);
             *m += MISFIT_WEIGHT * (r * r - *m);
+            let m = self.misfit_mean.get_or_insert(r);
+            *m += MISFIT_WEIGHT * (r - *m);
         }
         self.status = match dist {
             Disturbance::Low => MagStatus::Low,
@@ -494,13 +655,18 @@ impl Calibrator {
         let Seen {
             raw,
             dist,
+            flagged,
             ratio,
             gating,
             time,
         } = *seen;
         let h = raw / scale;
         let field = self.cfg.field_strength;
-        let refused = dist != Disturbance::None && gating;
+        let rest_armed = self.rest_armed;
+        // while a large change from the field at rest lasts, what seems
+        // calm may be the change passing through the old magnitude
+        let refused = dist != Disturbance::None && gating
+            || self.rest_armed && self.challenger.is_some() && self.rest_change >= LARGE_CHANGE;
         match &mut self.engine {
             _ if self.fixed => {}
             Engine::Rls(r) => {
@@ -519,8 +685,14 @@ impl Calibrator {
                 if dist != Disturbance::None {
                     // a change that lasts is learned on the side
                     self.challenger
-                        .get_or_insert_with(|| relearn::Challenger::new(a.settings, time))
-                        .learn(&raw, &h, field, time);
+                        .get_or_insert_with(|| {
+                            if rest_armed {
+                                relearn::Challenger::from_rest(a.settings, time)
+                            } else {
+                                relearn::Challenger::new(a.settings, time)
+                            }
+                        })
+                        .learn(&raw, &h, field, time, flagged);
                 } else if self.challenger.as_ref().is_some_and(|c| c.gone(time)) {
                     self.challenger = None;
                 }
@@ -573,6 +745,7 @@ impl Calibrator {
             .noise_var()
             .unwrap_or([0.0; 3])
             .map(|v| v / (scale * scale));
+        let spread = self.spread();
         if let Engine::Als(a) = &mut self.engine {
             if self.counters.learned != self.learned_at_tick && self.coverage.points() >= MIN_POINTS
             {
@@ -582,10 +755,7 @@ impl Calibrator {
                     Some(s)
                         if determined_fit(&s, self.cfg.n_bound_deg)
                             && (self.determined
-                                || predicts_better(
-                                    a.predictors.rms(s.stage),
-                                    self.misfit_sq.map(f64::sqrt),
-                                ))
+                                || predicts_better(a.predictors.rms(s.stage), spread))
                             && (offset_within_field(&s.calibration, field)
                                 || self
                                     .coverage
@@ -596,6 +766,7 @@ impl Calibrator {
                         if !self.determined {
                             // the misfit so far measured the stand-in
                             self.misfit_sq = None;
+                            self.misfit_mean = None;
                         }
                         self.determined = true;
                     }
@@ -648,6 +819,15 @@ impl Calibrator {
         }
     }
 
+    /// How far the recent field's magnitude spreads about its own mean,
+    /// relative RMS: the uncorrected stand-in's misfit to a sphere of its
+    /// own radius (the scale set at rest need not be the field's elsewhere,
+    /// and a wrong radius turns no heading).
+    fn spread(&self) -> Option<f64> {
+        let (sq, mean) = (self.misfit_sq?, self.misfit_mean?);
+        Some((sq - mean * mean).max(0.0).sqrt())
+    }
+
     /// Serves the solution `s`: its calibration, stage and figures.
     fn adopt(&mut self, s: &als::Solution) {
         self.current = Some(s.calibration);
@@ -683,6 +863,7 @@ impl Calibrator {
         self.given = false;
         self.trusted = false;
         self.misfit_sq = None;
+        self.misfit_mean = None;
         self.history.clear();
         self.learned_at_tick = self.counters.learned;
         self.detector = Detector::expecting(self.cfg.expected_dip_deg);
@@ -714,7 +895,7 @@ impl Calibrator {
     /// calibrator vouches for (its fit is trusted, or the calibration was
     /// given or restored); before that the fit itself may be what is off.
     pub fn field_vouched(&self) -> bool {
-        self.fixed || self.given || self.trusted
+        self.fixed || self.given || self.trusted || self.rest_armed
     }
 
     /// The bound "N" promises, 95 %, degrees.
@@ -739,6 +920,13 @@ impl Calibrator {
         if let Some(m) = self.misfit {
             let widened = (MISFIT_MARGIN * 100.0 * m).min(MAX_WIDENED_PCT);
             d.magnitude_pct = d.magnitude_pct.max(widened);
+        }
+        // one sample is judged: its noise must not reach the margin
+        if let (Some(v), Some(scale)) = (self.noise_var(), self.scale) {
+            let sigma = v.iter().copied().fold(0.0, f64::max).sqrt() / scale;
+            if sigma.is_finite() {
+                d.magnitude_pct += NOISE_MARGIN_SIGMAS * 100.0 * sigma;
+            }
         }
         d
     }
@@ -916,6 +1104,8 @@ pub const MAX_AXIS_RATIO: f64 = 2.0;
 pub const ADOPT_BOUND_DEG: f64 = 60.0;
 /// Disturbance margin per unit of relative misfit of the fit in use.
 const MISFIT_MARGIN: f64 = 6.5;
+/// The disturbance margin grows by this many noise σ of one reading.
+const NOISE_MARGIN_SIGMAS: f64 = 3.0;
 /// The misfit widens the margin to at most this, % of the field: a fit
 /// that bad has learned two fields (a change), not one noisy one.
 const MAX_WIDENED_PCT: f64 = 20.0;
