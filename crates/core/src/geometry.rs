@@ -9,7 +9,24 @@ pub const G_MS2: f64 = 9.806_65;
 
 /// `a - b` wrapped into [-180, 180), degrees.
 pub fn angle_diff_deg(a: f64, b: f64) -> f64 {
-    (a - b + 540.0).rem_euclid(360.0) - 180.0
+    wrap_360(a - b + 540.0) - 180.0
+}
+
+/// `x.rem_euclid(360.0)`, bit for bit, without the division where `x` is
+/// in (-360, 1080): there subtracting 360 or 720 is exact (Sterbenz), as
+/// the remainder is, and below 0 it adds 360 as `rem_euclid` does.
+pub fn wrap_360(x: f64) -> f64 {
+    if x >= 0.0 && x < 360.0 {
+        x
+    } else if x >= 360.0 && x < 720.0 {
+        x - 360.0
+    } else if x >= 720.0 && x < 1080.0 {
+        x - 720.0
+    } else if x > -360.0 && x < 0.0 {
+        x + 360.0
+    } else {
+        x.rem_euclid(360.0)
+    }
 }
 
 /// `(roll, pitch)` in degrees; `None` in free fall or for non-finite input.
@@ -46,9 +63,48 @@ pub fn heading_deg(accel: &Vector3<f64>, mag: &Vector3<f64>) -> Option<(f64, f64
 /// y left, z up) to east-north-up.
 pub fn heading_pitch_roll_deg(body_to_enu: &Matrix3<f64>) -> (f64, f64, f64) {
     let r = body_to_enu;
-    let h = r[(0, 0)].atan2(r[(1, 0)]).to_degrees().rem_euclid(360.0);
+    let h = wrap_360(r[(0, 0)].atan2(r[(1, 0)]).to_degrees());
     let heading = if h >= 360.0 { 0.0 } else { h };
     let pitch = r[(2, 0)].atan2(r[(2, 1)].hypot(r[(2, 2)])).to_degrees();
     let roll = r[(2, 1)].atan2(r[(2, 2)]).to_degrees();
     (heading, pitch, roll)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    #[test]
+    fn wrap_360_is_rem_euclid_bit_for_bit() {
+        let mut rng = Rng::new(7);
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            360.0,
+            -360.0,
+            720.0,
+            1080.0,
+            -1e-20,
+            1e-300,
+            359.999_999_999_999_94,
+            719.999_999_999_999_9,
+            1079.999_999_999_999_8,
+            -359.999_999_999_999_94,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for _ in 0..200_000 {
+            xs.push((rng.uniform() - 0.3) * 1600.0);
+            xs.push(rng.uniform() * 360.0 + 180.0);
+        }
+        for x in xs {
+            assert_eq!(
+                wrap_360(x).to_bits(),
+                x.rem_euclid(360.0).to_bits(),
+                "{x:e}"
+            );
+        }
+    }
 }

@@ -99,6 +99,8 @@ const GATE: f64 = 9.0;
 pub struct Ahrs {
     cfg: AhrsConfig,
     q: UnitQuaternion<f64>,
+    /// `q` as a rotation matrix, once asked for since `q` last changed.
+    rot: Option<Matrix3<f64>>,
     bias: Vector3<f64>,
     v: f64,
     a: f64,
@@ -145,6 +147,7 @@ impl Ahrs {
         Ahrs {
             cfg,
             q: UnitQuaternion::identity(),
+            rot: None,
             bias: Vector3::zeros(),
             v: 0.0,
             a: 0.0,
@@ -201,7 +204,7 @@ impl Ahrs {
         let heading = mag
             .and_then(|m| heading_deg(accel_g, m))
             .map_or(0.0, |h| h.0);
-        self.q = from_hpr(heading, pitch, roll);
+        self.set_q(from_hpr(heading, pitch, roll));
         let d = |deg: f64| deg.to_radians().powi(2);
         let yaw_var = if mag.is_some() { d(10.0) } else { d(180.0) };
         // A car is taken to start parked (the daemon starts with the
@@ -250,7 +253,7 @@ impl Ahrs {
         if let Some(m) = inp.mag {
             self.heading_update(m, inp.mag_trusted, dt);
         }
-        let r = self.q.to_rotation_matrix().into_inner();
+        let r = self.r();
         self.rate_dps = -(r * (w_m - self.bias)).z.to_degrees();
         let (h, pitch, roll) = heading_pitch_roll_deg(&r);
         let up = r.transpose() * Vector3::z();
@@ -267,22 +270,34 @@ impl Ahrs {
     /// (within 30° of level). Tilted further, whatever it is doing, it is
     /// not driving, and lateral force is not speed × yaw rate. Judged once
     /// a sample (see `update`), not in every step that asks.
+    fn set_q(&mut self, q: UnitQuaternion<f64>) {
+        self.q = q;
+        self.rot = None;
+    }
+
+    /// The attitude as a matrix, converted once per change of `q`.
+    fn r(&mut self) -> Matrix3<f64> {
+        *self
+            .rot
+            .get_or_insert_with(|| self.q.to_rotation_matrix().into_inner())
+    }
+
     fn car(&self) -> bool {
         self.car_now
     }
 
-    fn judge_car(&self) -> bool {
+    fn judge_car(&mut self) -> bool {
         if self.cfg.vehicle != Vehicle::Car {
             return false;
         }
-        let up = self.q.to_rotation_matrix().into_inner().transpose() * Vector3::z();
+        let up = self.r().transpose() * Vector3::z();
         up.z > CAR_MAX_TILT_COS
     }
 
     fn propagate(&mut self, w_m: &Vector3<f64>, dt: f64) {
         let w = w_m - self.bias;
-        self.q *= UnitQuaternion::from_scaled_axis(w * dt);
-        let r = self.q.to_rotation_matrix().into_inner();
+        self.set_q(self.q * UnitQuaternion::from_scaled_axis(w * dt));
+        let r = self.r();
         let car = self.car();
         let phi_a = (-dt / self.cfg.accel_tau_s).exp();
         // Φ = I except Φ[θ,b] = -R dt and, for a car, Φ[v,a] = dt and
@@ -338,7 +353,7 @@ impl Ahrs {
         self.smooth_accel += (inp.accel_g - self.smooth_accel) * k;
         self.smooth_rate += ((w_m - self.bias) - self.smooth_rate) * k;
         let calm_gyro = self.smooth_rate.norm() < 0.5f64.to_radians();
-        let up = self.q.to_rotation_matrix().into_inner().transpose() * Vector3::z();
+        let up = self.r().transpose() * Vector3::z();
         let calm_accel = (self.smooth_accel - up).norm() < 0.01;
         self.still_s = if calm_gyro && calm_accel {
             self.still_s + dt
@@ -366,7 +381,7 @@ impl Ahrs {
     }
 
     fn accel_update(&mut self, f: &Vector3<f64>, w_m: &Vector3<f64>) {
-        let r = self.q.to_rotation_matrix().into_inner();
+        let r = self.r();
         let g_up = Vector3::new(0.0, 0.0, G);
         let wz = w_m.z - self.bias.z;
         let mut pred = r.transpose() * g_up;
@@ -397,7 +412,6 @@ impl Ahrs {
         // The gate is judged against the configured noise, not the adaptive
         // one: a quiet spell must not make the next honest correction look
         // like an outlier (that is how a filter stops listening and drifts).
-        let hph = h * self.p * h.transpose();
         let Some(si_gate) = (hph + Matrix3::identity() * max_var.max(rm)).try_inverse() else {
             return;
         };
@@ -427,7 +441,7 @@ impl Ahrs {
     /// χ² gate), but a disagreement that lasts `HEADING_RESET_S` is the
     /// filter that is wrong: its heading is reset to the magnetometer's.
     fn heading_update(&mut self, mag: &Vector3<f64>, trusted: bool, dt: f64) {
-        let r = self.q.to_rotation_matrix().into_inner();
+        let r = self.r();
         let up = r.transpose() * Vector3::z();
         let Some((psi_m, _)) = heading_deg(&up, mag) else {
             return;
@@ -473,7 +487,7 @@ impl Ahrs {
     /// Heading set to `psi_m` (tilt kept), its variance to `var`, and its
     /// correlations dropped.
     fn reset_heading(&mut self, psi_m: f64, pitch: f64, roll: f64, var: f64) {
-        self.q = from_hpr(psi_m, pitch, roll);
+        self.set_q(from_hpr(psi_m, pitch, roll));
         self.p[(2, 2)] = var;
         for j in (0..8).filter(|&j| j != 2) {
             self.p[(2, j)] = 0.0;
@@ -497,7 +511,7 @@ impl Ahrs {
             return;
         }
         let full = ph / s;
-        let up = self.q.to_rotation_matrix().into_inner().transpose() * Vector3::z();
+        let up = self.r().transpose() * Vector3::z();
         let kb = Vector3::new(full[3], full[4], full[5]);
         // only a trusted calibration's heading may teach the bias
         let kb = if learn_bias {
@@ -538,7 +552,7 @@ impl Ahrs {
             return;
         }
         let dtheta = Vector3::new(dx[0], dx[1], dx[2]);
-        self.q = UnitQuaternion::from_scaled_axis(dtheta) * self.q;
+        self.set_q(UnitQuaternion::from_scaled_axis(dtheta) * self.q);
         self.bias += Vector3::new(dx[3], dx[4], dx[5]);
         if self.car() {
             self.v = (self.v + dx[6]).max(0.0);

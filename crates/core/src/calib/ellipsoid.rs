@@ -52,12 +52,10 @@ impl Quadric {
     /// The calibration this quadric describes, for samples that were divided
     /// by `scale` before fitting and an output field strength `field`.
     pub fn to_calibration(&self, scale: f64, field: f64) -> Result<Calibration, Invalid> {
-        let all = self
-            .a
-            .iter()
-            .chain(self.b.iter())
-            .chain(std::iter::once(&self.c));
-        if !all.clone().all(|v| v.is_finite()) {
+        let finite = self.a.iter().all(|v| v.is_finite())
+            && self.b.iter().all(|v| v.is_finite())
+            && self.c.is_finite();
+        if !finite {
             return Err(Invalid::NotFinite);
         }
         let chol = self.a.cholesky().ok_or(Invalid::NotEllipsoid)?;

@@ -13,7 +13,6 @@
 
 use super::als::params::{quadric, U};
 use crate::geometry::angle_diff_deg;
-use crate::geometry::heading_deg;
 use nalgebra::DMatrix;
 use nalgebra::{Rotation3, Unit, Vector3};
 
@@ -54,11 +53,16 @@ pub fn heading_sigma_deg(
         let Some(u_axis) = Unit::try_new(u, 1e-9) else {
             continue;
         };
+        // the probe's "up" as `heading_deg` normalises it
+        let Some(u_n) = u.try_normalize(1e-9) else {
+            return f64::INFINITY;
+        };
+        let tilted = tilt * b;
         for k in 0..8 {
             let r = Rotation3::from_axis_angle(&u_axis, f64::from(k) * std::f64::consts::FRAC_PI_4);
             // the field keeps its angle to "up": tilt it with the vehicle
-            if let Some(h) = nominal.unapply(&(r * (tilt * b))) {
-                probes.push((u, h));
+            if let Some(h) = nominal.unapply(&(r * tilted)) {
+                probes.push((u_n, h));
             }
         }
     }
@@ -86,8 +90,8 @@ pub fn heading_sigma_deg(
             return f64::INFINITY;
         };
         for (k, (u, h)) in probes.iter().enumerate() {
-            match (heading_deg(u, &cp.apply(h)), heading_deg(u, &cm.apply(h))) {
-                (Some((hp, _)), Some((hm, _))) => {
+            match (heading_of(u, &cp.apply(h)), heading_of(u, &cm.apply(h))) {
+                (Some(hp), Some(hm)) => {
                     let d = angle_diff_deg(hp, hm) / 2.0;
                     var[k] += d * d;
                 }
@@ -96,4 +100,17 @@ pub fn heading_sigma_deg(
         }
     }
     var.iter().copied().fold(0.0, f64::max).sqrt()
+}
+
+/// [`crate::geometry::heading_deg`]'s heading, bit for bit, for an `up`
+/// already normalised as it normalises it, without the dip.
+fn heading_of(up: &Vector3<f64>, mag: &Vector3<f64>) -> Option<f64> {
+    let east = mag.cross(up);
+    if !(east.norm() > 1e-6 * mag.norm()) {
+        return None;
+    }
+    let north = up.cross(&east);
+    let h = east.x.atan2(north.x).to_degrees();
+    let heading = if h < 0.0 { h + 360.0 } else { h };
+    Some(if heading >= 360.0 { 0.0 } else { heading })
 }

@@ -138,27 +138,32 @@ impl StagedAls {
             .map_or(Stage::Sphere, |m| fit::allowed_stage(m, p, self.stage));
         let mut fits = Vec::with_capacity(3);
         for st in Stage::ALL {
-            let f = fit::fit(
-                &psi,
-                &psi_raw,
-                w,
-                prior_u,
-                p,
-                fit::free(st),
-                self.denom,
-                noise,
-            );
+            // the full stage's fit is the one just made (same inputs)
+            let f = match st {
+                Stage::Full => map.clone(),
+                _ => fit::fit(
+                    &psi,
+                    &psi_raw,
+                    w,
+                    prior_u,
+                    p,
+                    fit::free(st),
+                    self.denom,
+                    noise,
+                ),
+            };
             let cal = f
                 .as_ref()
                 .and_then(|f| quadric(&f.u).to_calibration(scale, field).ok());
             self.predictors.set(st, cal);
-            fits.push(f);
+            fits.push((f, cal));
         }
         let stage = self.predictors.choose(allowed, self.stage);
-        let f = fits[Stage::ALL.iter().position(|&s| s == stage).unwrap_or(0)].clone()?;
+        let (f, cal) = &fits[Stage::ALL.iter().position(|&s| s == stage).unwrap_or(0)];
+        let f = f.clone()?;
         self.denom = f.denom;
         self.stage = Some(stage);
-        let calibration = quadric(&f.u).to_calibration(scale, field).ok()?;
+        let calibration = (*cal)?;
         let b = calibration.apply(raw_now);
         let sigma_cov_deg = map.as_ref().map_or(f64::INFINITY, |m| {
             heading_sigma_deg(&f.u, &m.cov, scale, field, up, &b)
