@@ -471,7 +471,7 @@ _headingd() {
             return 0
             ;;
         headingd__subcmd__bench__subcmd__throughput)
-            opts="-h --rounds --scenario --help"
+            opts="-h --rounds --scenario --mode --help"
             if [[ ${cur} == -* || ${COMP_CWORD} -eq 3 ]] ; then
                 COMPREPLY=( $(compgen -W "${opts}" -- "${cur}") )
                 return 0
@@ -483,6 +483,10 @@ _headingd() {
                     ;;
                 --scenario)
                     COMPREPLY=($(compgen -W "paper aniso tumble yaw disturb relearn drive drive-rough" -- "${cur}"))
+                    return 0
+                    ;;
+                --mode)
+                    COMPREPLY=($(compgen -W "ahrs vqf tilt" -- "${cur}"))
                     return 0
                     ;;
                 *)

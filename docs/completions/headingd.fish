@@ -125,6 +125,9 @@ disturb\t''
 relearn\t''
 drive\t''
 drive-rough\t''"
+complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from throughput" -l mode -d 'The attitude mode (repeat for several rows per scenario); the default configuration\'s when not given' -r -f -a "ahrs\t''
+vqf\t''
+tilt\t''"
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from throughput" -s h -l help -d 'Print help'
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from broad" -l data -d 'The directory of BROAD trials (`*.csv.gz`)' -r -F
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from broad" -l svg -d 'Write a bar chart of the per-trial errors here' -r -F

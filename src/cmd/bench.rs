@@ -45,6 +45,10 @@ pub enum What {
         /// One scenario only.
         #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(headingd_lab::sim::scenario::NAMES))]
         scenario: Option<String>,
+        /// The attitude mode (repeat for several rows per scenario); the
+        /// default configuration's when not given.
+        #[arg(long, value_parser = ["ahrs", "vqf", "tilt"])]
+        mode: Vec<String>,
     },
     /// BROAD's real recordings through the pipeline: cold, warm and given
     /// calibration, VQF beside them, BROAD's own metrics.
@@ -78,11 +82,20 @@ pub enum What {
 
 pub fn run(a: Args) -> Result<(), String> {
     match a.what {
-        What::Throughput { rounds, scenario } => {
+        What::Throughput {
+            rounds,
+            scenario,
+            mode,
+        } => {
             use headingd_lab::throughput;
             let started = std::time::Instant::now();
+            let modes: Vec<Mode> = if mode.is_empty() {
+                vec![headingd_core::attitude::AttitudeConfig::default().mode]
+            } else {
+                mode.iter().map(|m| mode_of(m)).collect()
+            };
             let rows = match scenario {
-                None => throughput::run_all(rounds),
+                None => throughput::run_all(rounds, &modes),
                 Some(name) => {
                     let name = headingd_lab::sim::scenario::NAMES
                         .iter()
@@ -90,9 +103,7 @@ pub fn run(a: Args) -> Result<(), String> {
                         .find(|n| *n == name)
                         .ok_or("unknown scenario")?;
                     let sc = Scenario::by_name(name).ok_or("unknown scenario")?;
-                    [EstimatorKind::Als, EstimatorKind::Rls]
-                        .map(|e| throughput::measure(name, &sc, e, rounds))
-                        .to_vec()
+                    throughput::run_scenario(name, &sc, rounds, &modes)
                 }
             };
             print!("{}", throughput::markdown(&rows, rounds.max(1)));
@@ -234,6 +245,15 @@ pub fn run(a: Args) -> Result<(), String> {
     }
 }
 
+/// The attitude mode of its configuration name (`ahrs` for any other).
+fn mode_of(name: &str) -> Mode {
+    match name {
+        "vqf" => Mode::Vqf,
+        "tilt" => Mode::Tilt,
+        _ => Mode::Ahrs,
+    }
+}
+
 /// The daemon's default configuration (no file), on BROAD's trials.
 fn broad(
     dir: &std::path::Path,
@@ -250,12 +270,7 @@ fn broad(
         .and_then(|raw| headingd::config::validate::validate(&raw))
         .map_err(|e| e.to_string())?
         .core;
-    cfg.attitude.mode = match mode {
-        Some("vqf") => Mode::Vqf,
-        Some("tilt") => Mode::Tilt,
-        Some(_) => Mode::Ahrs,
-        None => cfg.attitude.mode,
-    };
+    cfg.attitude.mode = mode.map_or(cfg.attitude.mode, mode_of);
     let rows = broad::table::run_all(&trials, &cfg)?;
     print!("{}", broad::table::markdown(&rows));
     println!();

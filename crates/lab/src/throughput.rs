@@ -8,7 +8,7 @@
 use crate::accuracy::run::core_config;
 use crate::sim::emit::encode_cycles;
 use crate::sim::{generate, Scenario};
-use headingd_core::attitude::{AttitudeConfig, AttitudeEngine};
+use headingd_core::attitude::{AttitudeConfig, AttitudeEngine, Mode};
 use headingd_core::calib::{Calibrator, EstimatorKind, MagStatus};
 use headingd_core::pipeline::{CoreConfig, Pipeline};
 use headingd_core::protocol::ModuleDecoder;
@@ -37,7 +37,12 @@ pub struct Prepared {
 impl Prepared {
     /// Scenario `sc` (noise seed 1) with `estimator` and the default attitude.
     pub fn new(sc: &Scenario, estimator: EstimatorKind) -> Prepared {
-        let core = core_config(sc, estimator, AttitudeConfig::default().mode);
+        Prepared::with_mode(sc, estimator, AttitudeConfig::default().mode)
+    }
+
+    /// Scenario `sc` (noise seed 1) with `estimator` and attitude `mode`.
+    pub fn with_mode(sc: &Scenario, estimator: EstimatorKind, mode: Mode) -> Prepared {
+        let core = core_config(sc, estimator, mode);
         let sim = generate(sc, 1);
         let bytes: Vec<u8> = encode_cycles(sc, &sim, &core.scales)
             .into_iter()
@@ -162,6 +167,8 @@ fn best_of<T>(rounds: usize, mut f: impl FnMut() -> T) -> u64 {
 pub struct Row {
     pub scenario: &'static str,
     pub estimator: &'static str,
+    /// The attitude mode.
+    pub mode: &'static str,
     pub samples: usize,
     pub decode_ns: f64,
     pub calibrate_ns: f64,
@@ -171,14 +178,31 @@ pub struct Row {
     pub total_ns: f64,
 }
 
-/// Times each stage of `sc` with `estimator`, best of `rounds`.
-pub fn measure(name: &'static str, sc: &Scenario, estimator: EstimatorKind, rounds: usize) -> Row {
-    let p = Prepared::new(sc, estimator);
+/// The name of an attitude mode, as in the configuration.
+pub fn mode_name(mode: Mode) -> &'static str {
+    match mode {
+        Mode::Tilt => "tilt",
+        Mode::Ahrs => "ahrs",
+        Mode::Vqf => "vqf",
+    }
+}
+
+/// Times each stage of `sc` with `estimator` and attitude `mode`, best of
+/// `rounds`.
+pub fn measure(
+    name: &'static str,
+    sc: &Scenario,
+    estimator: EstimatorKind,
+    mode: Mode,
+    rounds: usize,
+) -> Row {
+    let p = Prepared::with_mode(sc, estimator, mode);
     let n = p.samples.len().max(1) as f64;
     let mut line = Vec::with_capacity(1024);
     Row {
         scenario: name,
         estimator: estimator.name(),
+        mode: mode_name(mode),
         samples: p.samples.len(),
         decode_ns: best_of(rounds, || decode(&p.core, &p.bytes)) as f64 / n,
         calibrate_ns: best_of(rounds, || calibrate(&p.core, &p.samples)) as f64 / n,
@@ -188,15 +212,24 @@ pub fn measure(name: &'static str, sc: &Scenario, estimator: EstimatorKind, roun
     }
 }
 
-/// Every scenario with both estimators.
-pub fn run_all(rounds: usize) -> Vec<Row> {
+/// Every scenario with both estimators and each of `modes`.
+pub fn run_all(rounds: usize, modes: &[Mode]) -> Vec<Row> {
     let mut rows = Vec::new();
     for &name in crate::sim::scenario::NAMES {
         let Some(sc) = Scenario::by_name(name) else {
             continue;
         };
-        for est in [EstimatorKind::Als, EstimatorKind::Rls] {
-            rows.push(measure(name, &sc, est, rounds));
+        rows.extend(run_scenario(name, &sc, rounds, modes));
+    }
+    rows
+}
+
+/// One scenario with both estimators and each of `modes`.
+pub fn run_scenario(name: &'static str, sc: &Scenario, rounds: usize, modes: &[Mode]) -> Vec<Row> {
+    let mut rows = Vec::new();
+    for est in [EstimatorKind::Als, EstimatorKind::Rls] {
+        for &mode in modes {
+            rows.push(measure(name, sc, est, mode, rounds));
         }
     }
     rows
@@ -206,14 +239,15 @@ pub fn run_all(rounds: usize) -> Vec<Row> {
 pub fn markdown(rows: &[Row], rounds: usize) -> String {
     let mut s = format!(
         "CPU time per sample, ns (thread CPU time, best of {rounds}); samples/s of the whole core\n\n\
-         | scenario | estimator | samples | decode | calibrate | attitude | encode | whole core | samples/s |\n\
-         |---|---|---|---|---|---|---|---|---|\n"
+         | scenario | estimator | attitude mode | samples | decode | calibrate | attitude | encode | whole core | samples/s |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n"
     );
     for r in rows {
         s.push_str(&format!(
-            "| {} | {} | {} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} |\n",
+            "| {} | {} | {} | {} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} |\n",
             r.scenario,
             r.estimator,
+            r.mode,
             r.samples,
             r.decode_ns,
             r.calibrate_ns,

@@ -12,6 +12,7 @@
 //! run once a second; it needs no derivative of the matrix square root.
 
 use super::als::params::{quadric, U};
+use super::Calibration;
 use crate::geometry::angle_diff_deg;
 use nalgebra::DMatrix;
 use nalgebra::{Rotation3, Unit, Vector3};
@@ -34,38 +35,9 @@ pub fn heading_sigma_deg(
     let Ok(nominal) = quadric(u).to_calibration(scale, field) else {
         return f64::INFINITY;
     };
-    let Some(up) = Unit::try_new(*up, 1e-9) else {
+    let Some(probes) = probes(&nominal, up, b) else {
         return f64::INFINITY;
     };
-    let mut probes: Vec<(Vector3<f64>, Vector3<f64>)> = Vec::with_capacity(40);
-    let side = up
-        .cross(&Vector3::x())
-        .try_normalize(1e-6)
-        .unwrap_or_else(|| up.cross(&Vector3::y()).normalize());
-    let fwd = up.cross(&side);
-    let tilts = [None, Some(side), Some(-side), Some(fwd), Some(-fwd)];
-    for axis in tilts {
-        let tilt = match axis {
-            Some(a) => Rotation3::from_axis_angle(&Unit::new_normalize(a), PROBE_TILT_RAD),
-            None => Rotation3::identity(),
-        };
-        let u = tilt * up.into_inner();
-        let Some(u_axis) = Unit::try_new(u, 1e-9) else {
-            continue;
-        };
-        // the probe's "up" as `heading_deg` normalises it
-        let Some(u_n) = u.try_normalize(1e-9) else {
-            return f64::INFINITY;
-        };
-        let tilted = tilt * b;
-        for k in 0..8 {
-            let r = Rotation3::from_axis_angle(&u_axis, f64::from(k) * std::f64::consts::FRAC_PI_4);
-            // the field keeps its angle to "up": tilt it with the vehicle
-            if let Some(h) = nominal.unapply(&(r * tilted)) {
-                probes.push((u_n, h));
-            }
-        }
-    }
     // One standard deviation along each principal direction.
     let eig = cov.clone().symmetric_eigen();
     if eig.eigenvalues.iter().any(|l| !l.is_finite()) {
@@ -100,6 +72,45 @@ pub fn heading_sigma_deg(
         }
     }
     var.iter().copied().fold(0.0, f64::max).sqrt()
+}
+
+/// The probe readings (raw counts) with their "up" (normalised): the field
+/// `b` turned about "up" to eight headings, with "up" the current one and
+/// the current one tilted by 10° four ways. `None` for a degenerate "up".
+fn probes(
+    nominal: &Calibration,
+    up: &Vector3<f64>,
+    b: &Vector3<f64>,
+) -> Option<Vec<(Vector3<f64>, Vector3<f64>)>> {
+    let up = Unit::try_new(*up, 1e-9)?;
+    let mut probes: Vec<(Vector3<f64>, Vector3<f64>)> = Vec::with_capacity(40);
+    let side = up
+        .cross(&Vector3::x())
+        .try_normalize(1e-6)
+        .unwrap_or_else(|| up.cross(&Vector3::y()).normalize());
+    let fwd = up.cross(&side);
+    let tilts = [None, Some(side), Some(-side), Some(fwd), Some(-fwd)];
+    for axis in tilts {
+        let tilt = match axis {
+            Some(a) => Rotation3::from_axis_angle(&Unit::new_normalize(a), PROBE_TILT_RAD),
+            None => Rotation3::identity(),
+        };
+        let u = tilt * up.into_inner();
+        let Some(u_axis) = Unit::try_new(u, 1e-9) else {
+            continue;
+        };
+        // the probe's "up" as `heading_deg` normalises it
+        let u_n = u.try_normalize(1e-9)?;
+        let tilted = tilt * b;
+        for k in 0..8 {
+            let r = Rotation3::from_axis_angle(&u_axis, f64::from(k) * std::f64::consts::FRAC_PI_4);
+            // the field keeps its angle to "up": tilt it with the vehicle
+            if let Some(h) = nominal.unapply(&(r * tilted)) {
+                probes.push((u_n, h));
+            }
+        }
+    }
+    Some(probes)
 }
 
 /// [`crate::geometry::heading_deg`]'s heading, bit for bit, for an `up`
