@@ -58,22 +58,64 @@ pub fn heading_deg(accel: &Vector3<f64>, mag: &Vector3<f64>) -> Option<(f64, f64
     Some((heading, dip))
 }
 
+/// The dip of [`heading_deg`] alone (and `None` where it is `None`).
+pub fn dip_deg(accel: &Vector3<f64>, mag: &Vector3<f64>) -> Option<f64> {
+    let up = accel.try_normalize(1e-9)?;
+    let east = mag.cross(&up);
+    if !(east.norm() > 1e-6 * mag.norm()) {
+        return None;
+    }
+    Some((-mag.dot(&up) / mag.norm()).asin().to_degrees())
+}
+
 /// Heading (clockwise from north, [0, 360)), pitch (nose up) and roll
 /// (right side down), degrees, of the rotation taking body axes (x forward,
 /// y left, z up) to east-north-up.
 pub fn heading_pitch_roll_deg(body_to_enu: &Matrix3<f64>) -> (f64, f64, f64) {
+    let (pitch, roll) = pitch_roll_of_deg(body_to_enu);
+    (heading_of_deg(body_to_enu), pitch, roll)
+}
+
+/// The heading of [`heading_pitch_roll_deg`] alone.
+pub fn heading_of_deg(body_to_enu: &Matrix3<f64>) -> f64 {
     let r = body_to_enu;
     let h = wrap_360(r[(0, 0)].atan2(r[(1, 0)]).to_degrees());
-    let heading = if h >= 360.0 { 0.0 } else { h };
+    if h >= 360.0 {
+        0.0
+    } else {
+        h
+    }
+}
+
+/// The pitch and roll of [`heading_pitch_roll_deg`] alone.
+pub fn pitch_roll_of_deg(body_to_enu: &Matrix3<f64>) -> (f64, f64) {
+    let r = body_to_enu;
     let pitch = r[(2, 0)].atan2(r[(2, 1)].hypot(r[(2, 2)])).to_degrees();
     let roll = r[(2, 1)].atan2(r[(2, 2)]).to_degrees();
-    (heading, pitch, roll)
+    (pitch, roll)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::rng::Rng;
+
+    #[test]
+    fn the_parts_are_the_whole_bit_for_bit() {
+        let mut rng = Rng::new(8);
+        for _ in 0..20_000 {
+            let mut v = || Vector3::new(rng.normal(), rng.normal(), rng.normal());
+            let (a, m) = (v(), v());
+            let whole = heading_deg(&a, &m).map(|x| x.1.to_bits());
+            assert_eq!(dip_deg(&a, &m).map(f64::to_bits), whole);
+            let r = nalgebra::Rotation3::new(v()).into_inner();
+            let (h, p, ro) = heading_pitch_roll_deg(&r);
+            let (p2, ro2) = pitch_roll_of_deg(&r);
+            assert_eq!(heading_of_deg(&r).to_bits(), h.to_bits());
+            assert_eq!((p2.to_bits(), ro2.to_bits()), (p.to_bits(), ro.to_bits()));
+        }
+        assert_eq!(dip_deg(&Vector3::z(), &Vector3::new(0.0, 0.0, -1.0)), None);
+    }
 
     #[test]
     fn wrap_360_is_rem_euclid_bit_for_bit() {

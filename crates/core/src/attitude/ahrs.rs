@@ -21,7 +21,7 @@
 
 use super::tilt::{heading_deg, roll_pitch_deg, Attitude};
 use crate::geometry::angle_diff_deg;
-use crate::geometry::heading_pitch_roll_deg;
+use crate::geometry::{dip_deg, heading_of_deg, pitch_roll_of_deg};
 use nalgebra::{Matrix3, Rotation3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 type Mat8 = SMatrix<f64, 8, 8>;
@@ -189,7 +189,7 @@ impl Ahrs {
     /// The filter's magnetic heading, degrees, once started.
     pub fn mheading_deg(&self) -> Option<f64> {
         self.started
-            .then(|| heading_pitch_roll_deg(&self.q.to_rotation_matrix().into_inner()).0)
+            .then(|| heading_of_deg(&self.q.to_rotation_matrix().into_inner()))
     }
 
     /// Heading rate, °/s clockwise (negative = turning to port).
@@ -255,13 +255,13 @@ impl Ahrs {
         }
         let r = self.r();
         self.rate_dps = -(r * (w_m - self.bias)).z.to_degrees();
-        let (h, pitch, roll) = heading_pitch_roll_deg(&r);
+        let (pitch, roll) = pitch_roll_of_deg(&r);
         let up = r.transpose() * Vector3::z();
-        let dip = inp.mag.and_then(|m| heading_deg(&up, m)).map(|x| x.1);
+        let dip = inp.mag.and_then(|m| dip_deg(&up, m));
         Some(Attitude {
             roll_deg: roll,
             pitch_deg: pitch,
-            mheading_deg: inp.mag.map(|_| h),
+            mheading_deg: inp.mag.map(|_| heading_of_deg(&r)),
             dip_deg: dip,
         })
     }
@@ -441,12 +441,12 @@ impl Ahrs {
     /// χ² gate), but a disagreement that lasts `HEADING_RESET_S` is the
     /// filter that is wrong: its heading is reset to the magnetometer's.
     fn heading_update(&mut self, mag: &Vector3<f64>, trusted: bool, dt: f64) {
-        let r = self.r();
-        let up = r.transpose() * Vector3::z();
+        let rot = self.r();
+        let up = rot.transpose() * Vector3::z();
         let Some((psi_m, _)) = heading_deg(&up, mag) else {
             return;
         };
-        let (psi, pitch, roll) = heading_pitch_roll_deg(&r);
+        let psi = heading_of_deg(&rot);
         let nu = angle_diff_deg(psi_m, psi).to_radians();
         let mut h = Vec8::zeros();
         h[2] = -1.0;
@@ -461,7 +461,7 @@ impl Ahrs {
             // The calibration has just become trusted: until now the
             // heading followed a calibration that was still moving. Take
             // the trusted one's heading as it is.
-            self.reset_heading(psi_m, pitch, roll, max_var);
+            self.reset_heading(psi_m, &rot, max_var);
             return;
         }
         let excess = nu * nu - self.p[(2, 2)];
@@ -474,7 +474,7 @@ impl Ahrs {
         if chi2 > GATE {
             self.disagree_s += dt;
             if self.disagree_s >= HEADING_RESET_S {
-                self.reset_heading(psi_m, pitch, roll, max_var);
+                self.reset_heading(psi_m, &rot, max_var);
                 return;
             }
             self.yaw_update(&h, nu, max_var * chi2 / GATE, true);
@@ -484,9 +484,10 @@ impl Ahrs {
         }
     }
 
-    /// Heading set to `psi_m` (tilt kept), its variance to `var`, and its
-    /// correlations dropped.
-    fn reset_heading(&mut self, psi_m: f64, pitch: f64, roll: f64, var: f64) {
+    /// Heading set to `psi_m` (tilt kept: that of `r`, the attitude now),
+    /// its variance to `var`, and its correlations dropped.
+    fn reset_heading(&mut self, psi_m: f64, r: &Matrix3<f64>, var: f64) {
+        let (pitch, roll) = pitch_roll_of_deg(r);
         self.set_q(from_hpr(psi_m, pitch, roll));
         self.p[(2, 2)] = var;
         for j in (0..8).filter(|&j| j != 2) {
@@ -567,7 +568,7 @@ fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// The body-to-east-north-up rotation of a heading, pitch and roll (the
-/// inverse of [`heading_pitch_roll_deg`]).
+/// inverse of [`crate::geometry::heading_pitch_roll_deg`]).
 pub fn from_hpr(heading_deg: f64, pitch_deg: f64, roll_deg: f64) -> UnitQuaternion<f64> {
     // yaw about up (counter-clockwise = -heading), then pitch about the
     // body's left axis (nose up = negative rotation about y), then roll about
@@ -595,7 +596,8 @@ mod tests {
             (359.0, 5.0, 170.0),
         ] {
             let q = from_hpr(h, p, r);
-            let (h2, p2, r2) = heading_pitch_roll_deg(&q.to_rotation_matrix().into_inner());
+            let (h2, p2, r2) =
+                crate::geometry::heading_pitch_roll_deg(&q.to_rotation_matrix().into_inner());
             assert!(
                 angle_diff_deg(h2, h).abs() < 1e-9
                     && (p2 - p).abs() < 1e-9
