@@ -156,6 +156,7 @@ fn run_flags_for_location_and_nmea_are_checked_by_name() {
 fn bench_throughput_prints_every_stage_for_both_estimators() {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_headingd"))
         .args(["bench", "throughput", "--rounds", "1", "--scenario", "yaw"])
+        .args(["--mode", "ahrs", "--mode", "vqf"])
         .output()
         .unwrap();
     assert!(
@@ -165,22 +166,25 @@ fn bench_throughput_prints_every_stage_for_both_estimators() {
     );
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(
-        text.contains("| scenario | estimator | samples | decode | calibrate | attitude | encode | whole core | samples/s |"),
+        text.contains("| scenario | estimator | attitude mode | samples | decode | calibrate | attitude | encode | whole core | samples/s |"),
         "{text}"
     );
     for est in ["als", "rls"] {
-        let row = text
-            .lines()
-            .find(|l| l.starts_with(&format!("| yaw | {est} |")))
-            .unwrap_or_else(|| panic!("no {est} row: {text}"));
-        let cells: Vec<f64> = row
-            .split('|')
-            .map(str::trim)
-            .filter_map(|c| c.parse().ok())
-            .collect();
-        // samples, four stages, the whole core, samples/s: all positive
-        assert_eq!(cells.len(), 7, "{row}");
-        assert!(cells.iter().all(|&v| v > 0.0), "{row}");
-        assert_eq!(cells[0], 1200.0, "{row}");
+        for mode in ["ahrs", "vqf"] {
+            let row = text
+                .lines()
+                .find(|l| l.starts_with(&format!("| yaw | {est} | {mode} |")))
+                .unwrap_or_else(|| panic!("no {est} {mode} row: {text}"));
+            let cells: Vec<f64> = row
+                .split('|')
+                .map(str::trim)
+                .filter_map(|c| c.parse().ok())
+                .collect();
+            // samples, four stages, the whole core, samples/s: all positive
+            assert_eq!(cells.len(), 7, "{row}");
+            assert!(cells.iter().all(|&v| v > 0.0), "{row}");
+            assert_eq!(cells[0], 1200.0, "{row}");
+        }
     }
+    assert_eq!(text.lines().filter(|l| l.starts_with("| yaw |")).count(), 4);
 }

@@ -16,11 +16,11 @@ pub fn angle_diff_deg(a: f64, b: f64) -> f64 {
 /// in (-360, 1080): there subtracting 360 or 720 is exact (Sterbenz), as
 /// the remainder is, and below 0 it adds 360 as `rem_euclid` does.
 pub fn wrap_360(x: f64) -> f64 {
-    if x >= 0.0 && x < 360.0 {
+    if (0.0..360.0).contains(&x) {
         x
-    } else if x >= 360.0 && x < 720.0 {
+    } else if (360.0..720.0).contains(&x) {
         x - 360.0
-    } else if x >= 720.0 && x < 1080.0 {
+    } else if (720.0..1080.0).contains(&x) {
         x - 720.0
     } else if x > -360.0 && x < 0.0 {
         x + 360.0
@@ -129,10 +129,11 @@ mod tests {
             1080.0,
             -1e-20,
             1e-300,
-            359.999_999_999_999_94,
-            719.999_999_999_999_9,
-            1079.999_999_999_999_8,
-            -359.999_999_999_999_94,
+            360f64.next_down(),
+            720f64.next_down(),
+            1080f64.next_down(),
+            (-360f64).next_up(),
+            (-360f64).next_down(),
             f64::NAN,
             f64::INFINITY,
             f64::NEG_INFINITY,
