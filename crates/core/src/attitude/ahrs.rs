@@ -21,7 +21,7 @@
 
 use super::tilt::{heading_deg, roll_pitch_deg, Attitude};
 use crate::geometry::angle_diff_deg;
-use crate::geometry::heading_pitch_roll_deg;
+use crate::geometry::{dip_deg, heading_of_deg, pitch_roll_of_deg};
 use nalgebra::{Matrix3, Rotation3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 type Mat8 = SMatrix<f64, 8, 8>;
@@ -99,6 +99,8 @@ const GATE: f64 = 9.0;
 pub struct Ahrs {
     cfg: AhrsConfig,
     q: UnitQuaternion<f64>,
+    /// `q` as a rotation matrix, once asked for since `q` last changed.
+    rot: Option<Matrix3<f64>>,
     bias: Vector3<f64>,
     v: f64,
     a: f64,
@@ -145,6 +147,7 @@ impl Ahrs {
         Ahrs {
             cfg,
             q: UnitQuaternion::identity(),
+            rot: None,
             bias: Vector3::zeros(),
             v: 0.0,
             a: 0.0,
@@ -186,7 +189,7 @@ impl Ahrs {
     /// The filter's magnetic heading, degrees, once started.
     pub fn mheading_deg(&self) -> Option<f64> {
         self.started
-            .then(|| heading_pitch_roll_deg(&self.q.to_rotation_matrix().into_inner()).0)
+            .then(|| heading_of_deg(&self.q.to_rotation_matrix().into_inner()))
     }
 
     /// Heading rate, °/s clockwise (negative = turning to port).
@@ -201,7 +204,7 @@ impl Ahrs {
         let heading = mag
             .and_then(|m| heading_deg(accel_g, m))
             .map_or(0.0, |h| h.0);
-        self.q = from_hpr(heading, pitch, roll);
+        self.set_q(from_hpr(heading, pitch, roll));
         let d = |deg: f64| deg.to_radians().powi(2);
         let yaw_var = if mag.is_some() { d(10.0) } else { d(180.0) };
         // A car is taken to start parked (the daemon starts with the
@@ -250,15 +253,15 @@ impl Ahrs {
         if let Some(m) = inp.mag {
             self.heading_update(m, inp.mag_trusted, dt);
         }
-        let r = self.q.to_rotation_matrix().into_inner();
+        let r = self.r();
         self.rate_dps = -(r * (w_m - self.bias)).z.to_degrees();
-        let (h, pitch, roll) = heading_pitch_roll_deg(&r);
+        let (pitch, roll) = pitch_roll_of_deg(&r);
         let up = r.transpose() * Vector3::z();
-        let dip = inp.mag.and_then(|m| heading_deg(&up, m)).map(|x| x.1);
+        let dip = inp.mag.and_then(|m| dip_deg(&up, m));
         Some(Attitude {
             roll_deg: roll,
             pitch_deg: pitch,
-            mheading_deg: inp.mag.map(|_| h),
+            mheading_deg: inp.mag.map(|_| heading_of_deg(&r)),
             dip_deg: dip,
         })
     }
@@ -267,22 +270,34 @@ impl Ahrs {
     /// (within 30° of level). Tilted further, whatever it is doing, it is
     /// not driving, and lateral force is not speed × yaw rate. Judged once
     /// a sample (see `update`), not in every step that asks.
+    fn set_q(&mut self, q: UnitQuaternion<f64>) {
+        self.q = q;
+        self.rot = None;
+    }
+
+    /// The attitude as a matrix, converted once per change of `q`.
+    fn r(&mut self) -> Matrix3<f64> {
+        *self
+            .rot
+            .get_or_insert_with(|| self.q.to_rotation_matrix().into_inner())
+    }
+
     fn car(&self) -> bool {
         self.car_now
     }
 
-    fn judge_car(&self) -> bool {
+    fn judge_car(&mut self) -> bool {
         if self.cfg.vehicle != Vehicle::Car {
             return false;
         }
-        let up = self.q.to_rotation_matrix().into_inner().transpose() * Vector3::z();
+        let up = self.r().transpose() * Vector3::z();
         up.z > CAR_MAX_TILT_COS
     }
 
     fn propagate(&mut self, w_m: &Vector3<f64>, dt: f64) {
         let w = w_m - self.bias;
-        self.q *= UnitQuaternion::from_scaled_axis(w * dt);
-        let r = self.q.to_rotation_matrix().into_inner();
+        self.set_q(self.q * UnitQuaternion::from_scaled_axis(w * dt));
+        let r = self.r();
         let car = self.car();
         let phi_a = (-dt / self.cfg.accel_tau_s).exp();
         // Φ = I except Φ[θ,b] = -R dt and, for a car, Φ[v,a] = dt and
@@ -338,7 +353,7 @@ impl Ahrs {
         self.smooth_accel += (inp.accel_g - self.smooth_accel) * k;
         self.smooth_rate += ((w_m - self.bias) - self.smooth_rate) * k;
         let calm_gyro = self.smooth_rate.norm() < 0.5f64.to_radians();
-        let up = self.q.to_rotation_matrix().into_inner().transpose() * Vector3::z();
+        let up = self.r().transpose() * Vector3::z();
         let calm_accel = (self.smooth_accel - up).norm() < 0.01;
         self.still_s = if calm_gyro && calm_accel {
             self.still_s + dt
@@ -366,7 +381,7 @@ impl Ahrs {
     }
 
     fn accel_update(&mut self, f: &Vector3<f64>, w_m: &Vector3<f64>) {
-        let r = self.q.to_rotation_matrix().into_inner();
+        let r = self.r();
         let g_up = Vector3::new(0.0, 0.0, G);
         let wz = w_m.z - self.bias.z;
         let mut pred = r.transpose() * g_up;
@@ -397,7 +412,6 @@ impl Ahrs {
         // The gate is judged against the configured noise, not the adaptive
         // one: a quiet spell must not make the next honest correction look
         // like an outlier (that is how a filter stops listening and drifts).
-        let hph = h * self.p * h.transpose();
         let Some(si_gate) = (hph + Matrix3::identity() * max_var.max(rm)).try_inverse() else {
             return;
         };
@@ -427,12 +441,12 @@ impl Ahrs {
     /// χ² gate), but a disagreement that lasts `HEADING_RESET_S` is the
     /// filter that is wrong: its heading is reset to the magnetometer's.
     fn heading_update(&mut self, mag: &Vector3<f64>, trusted: bool, dt: f64) {
-        let r = self.q.to_rotation_matrix().into_inner();
-        let up = r.transpose() * Vector3::z();
+        let rot = self.r();
+        let up = rot.transpose() * Vector3::z();
         let Some((psi_m, _)) = heading_deg(&up, mag) else {
             return;
         };
-        let (psi, pitch, roll) = heading_pitch_roll_deg(&r);
+        let psi = heading_of_deg(&rot);
         let nu = angle_diff_deg(psi_m, psi).to_radians();
         let mut h = Vec8::zeros();
         h[2] = -1.0;
@@ -447,7 +461,7 @@ impl Ahrs {
             // The calibration has just become trusted: until now the
             // heading followed a calibration that was still moving. Take
             // the trusted one's heading as it is.
-            self.reset_heading(psi_m, pitch, roll, max_var);
+            self.reset_heading(psi_m, &rot, max_var);
             return;
         }
         let excess = nu * nu - self.p[(2, 2)];
@@ -460,7 +474,7 @@ impl Ahrs {
         if chi2 > GATE {
             self.disagree_s += dt;
             if self.disagree_s >= HEADING_RESET_S {
-                self.reset_heading(psi_m, pitch, roll, max_var);
+                self.reset_heading(psi_m, &rot, max_var);
                 return;
             }
             self.yaw_update(&h, nu, max_var * chi2 / GATE, true);
@@ -470,10 +484,11 @@ impl Ahrs {
         }
     }
 
-    /// Heading set to `psi_m` (tilt kept), its variance to `var`, and its
-    /// correlations dropped.
-    fn reset_heading(&mut self, psi_m: f64, pitch: f64, roll: f64, var: f64) {
-        self.q = from_hpr(psi_m, pitch, roll);
+    /// Heading set to `psi_m` (tilt kept: that of `r`, the attitude now),
+    /// its variance to `var`, and its correlations dropped.
+    fn reset_heading(&mut self, psi_m: f64, r: &Matrix3<f64>, var: f64) {
+        let (pitch, roll) = pitch_roll_of_deg(r);
+        self.set_q(from_hpr(psi_m, pitch, roll));
         self.p[(2, 2)] = var;
         for j in (0..8).filter(|&j| j != 2) {
             self.p[(2, j)] = 0.0;
@@ -497,7 +512,7 @@ impl Ahrs {
             return;
         }
         let full = ph / s;
-        let up = self.q.to_rotation_matrix().into_inner().transpose() * Vector3::z();
+        let up = self.r().transpose() * Vector3::z();
         let kb = Vector3::new(full[3], full[4], full[5]);
         // only a trusted calibration's heading may teach the bias
         let kb = if learn_bias {
@@ -538,7 +553,7 @@ impl Ahrs {
             return;
         }
         let dtheta = Vector3::new(dx[0], dx[1], dx[2]);
-        self.q = UnitQuaternion::from_scaled_axis(dtheta) * self.q;
+        self.set_q(UnitQuaternion::from_scaled_axis(dtheta) * self.q);
         self.bias += Vector3::new(dx[3], dx[4], dx[5]);
         if self.car() {
             self.v = (self.v + dx[6]).max(0.0);
@@ -553,7 +568,7 @@ fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// The body-to-east-north-up rotation of a heading, pitch and roll (the
-/// inverse of [`heading_pitch_roll_deg`]).
+/// inverse of [`crate::geometry::heading_pitch_roll_deg`]).
 pub fn from_hpr(heading_deg: f64, pitch_deg: f64, roll_deg: f64) -> UnitQuaternion<f64> {
     // yaw about up (counter-clockwise = -heading), then pitch about the
     // body's left axis (nose up = negative rotation about y), then roll about
@@ -581,7 +596,8 @@ mod tests {
             (359.0, 5.0, 170.0),
         ] {
             let q = from_hpr(h, p, r);
-            let (h2, p2, r2) = heading_pitch_roll_deg(&q.to_rotation_matrix().into_inner());
+            let (h2, p2, r2) =
+                crate::geometry::heading_pitch_roll_deg(&q.to_rotation_matrix().into_inner());
             assert!(
                 angle_diff_deg(h2, h).abs() < 1e-9
                     && (p2 - p).abs() < 1e-9
