@@ -1,30 +1,39 @@
 //! How far the heading could be off because the calibration is uncertain.
 //!
-//! Linearised propagation by central differences: for each principal
-//! direction of the parameter covariance (eigenvectors scaled by the square
-//! root of their eigenvalue: one standard deviation each) the parameters are
-//! pushed both ways, and the heading change is measured on probe readings:
-//! the current field turned about "up" to eight headings, with "up" the
-//! current one and the current one tilted by 10° four ways (the vehicle at
-//! about its present tilt, facing every way; a bump within the next second
-//! must not find a hidden error). The standard deviation is the root sum of
-//! squares over directions, and the worst probe is reported. Cheap enough to
-//! run once a second; it needs no derivative of the matrix square root.
+//! The heading is measured on probe readings: the current field turned
+//! about "up" to eight headings, with "up" the current one and the current
+//! one tilted by 10° four ways (the vehicle at about its present tilt,
+//! facing every way; a bump within the next second must not find a hidden
+//! error), and the worst probe is reported.
+//!
+//! [`heading_sigma_deg`] propagates the parameter covariance to each probe's
+//! heading to first order, `σ² = J Σ Jᵀ`, with `J` the heading's exact
+//! derivative by the nine parameters (through the centre, the quadric's
+//! scale and the derivative of the matrix square root).
+//! [`heading_sigma_probed_deg`], the reference it is checked against, pushes
+//! the parameters one standard deviation both ways along each principal
+//! direction of the covariance and takes central differences of the
+//! headings (18 calibrations and 720 headings a call, 7-8 times dearer).
+//! Over `bench accuracy` and BROAD they agree within 1.2 % below 3° (0.6 %
+//! between 1.2° and 1.8°, where the `N` rule is decided) and
+//! within 10 % up to 10°; beyond, where a one-σ step is no longer small,
+//! the probes see the curvature and the ±1σ quadrics may not be
+//! ellipsoids (the reference then says infinity).
 
 use super::als::params::{quadric, U};
 use super::Calibration;
 use crate::geometry::angle_diff_deg;
 use nalgebra::DMatrix;
-use nalgebra::{Rotation3, Unit, Vector3};
+use nalgebra::{Matrix3, Rotation3, SymmetricEigen, Unit, Vector3};
 
 /// Tilt of the extra probes, radians.
 const PROBE_TILT_RAD: f64 = 10.0 * std::f64::consts::PI / 180.0;
 
 /// The heading σ (degrees) that parameters `u` with covariance `cov` imply,
 /// for a vehicle whose accelerometer reads `up` and whose field (body,
-/// output units) is `b`. Infinity when a one-σ change of the parameters is
-/// no ellipsoid at all.
-pub fn heading_sigma_deg(
+/// output units) is `b`, by central differences. Infinity when a one-σ
+/// change of the parameters is no ellipsoid at all.
+pub fn heading_sigma_probed_deg(
     u: &U,
     cov: &DMatrix<f64>,
     scale: f64,
@@ -124,4 +133,144 @@ fn heading_of(up: &Vector3<f64>, mag: &Vector3<f64>) -> Option<f64> {
     let h = east.x.atan2(north.x).to_degrees();
     let heading = if h < 0.0 { h + 360.0 } else { h };
     Some(if heading >= 360.0 { 0.0 } else { heading })
+}
+
+/// The heading σ (degrees) that parameters `u` with covariance `cov` (9×9)
+/// imply, for a vehicle whose accelerometer reads `up` and whose field
+/// (body, output units) is `b`, to first order: `σ² = J Σ Jᵀ` per probe.
+/// One eigen-decomposition of a 3×3 matrix. Infinity when `u` is no
+/// ellipsoid or the covariance is not finite.
+pub fn heading_sigma_deg(
+    u: &U,
+    cov: &DMatrix<f64>,
+    scale: f64,
+    field: f64,
+    up: &Vector3<f64>,
+    b: &Vector3<f64>,
+) -> f64 {
+    if cov.nrows() != 9 || cov.ncols() != 9 || !cov.iter().all(|v| v.is_finite()) {
+        return f64::INFINITY;
+    }
+    let q = quadric(u);
+    let Ok(nominal) = q.to_calibration(scale, field) else {
+        return f64::INFINITY;
+    };
+    let Some(chol) = q.a.cholesky() else {
+        return f64::INFINITY;
+    };
+    let a_inv = chol.inverse();
+    let h0 = -chol.solve(&q.b);
+    let denom = (h0.transpose() * q.a * h0)[(0, 0)] - q.c;
+    let eig = SymmetricEigen::new(q.a / denom);
+    if !(denom > 0.0) || eig.eigenvalues.iter().any(|&l| !(l > 0.0)) {
+        return f64::INFINITY;
+    }
+    let v = eig.eigenvectors;
+    let root = eig.eigenvalues.map(f64::sqrt);
+    let s = v * Matrix3::from_diagonal(&root) * v.transpose();
+    // d(centre) and d(square root) along each parameter
+    let q0 = quadric(&U::zeros());
+    let mut d_s = [Matrix3::zeros(); 9];
+    let mut d_h0 = [Vector3::zeros(); 9];
+    for j in 0..9 {
+        let mut e = U::zeros();
+        e[j] = 1.0;
+        let qj = quadric(&e);
+        let (da, db, dc) = (qj.a - q0.a, qj.b - q0.b, qj.c - q0.c);
+        let dh0 = -(a_inv * (da * h0 + db));
+        let dden =
+            2.0 * (h0.transpose() * q.a * dh0)[(0, 0)] + (h0.transpose() * da * h0)[(0, 0)] - dc;
+        let dk = da / denom - q.a * (dden / (denom * denom));
+        // S² = K: in K's eigenbasis dS_ij = dK_ij / (√λi + √λj)
+        let dkp = v.transpose() * dk * v;
+        let dsp = Matrix3::from_fn(|r, c| dkp[(r, c)] / (root[r] + root[c]));
+        d_s[j] = v * dsp * v.transpose();
+        d_h0[j] = dh0;
+    }
+    let Some(probes) = probes(&nominal, up, b) else {
+        return f64::INFINITY;
+    };
+    let mut worst: f64 = 0.0;
+    for (up, h) in &probes {
+        let x = h / scale - h0;
+        let body = s * x * field;
+        let east = body.cross(up);
+        let north = up.cross(&east);
+        let den = east.x * east.x + north.x * north.x;
+        if !(den > 0.0) {
+            return f64::INFINITY;
+        }
+        let mut jac = [0.0; 9];
+        for j in 0..9 {
+            let d_body = (d_s[j] * x - s * d_h0[j]) * field;
+            let d_east = d_body.cross(up);
+            let d_north = up.cross(&d_east);
+            jac[j] = (north.x * d_east.x - east.x * d_north.x) / den;
+        }
+        let mut var = 0.0;
+        for r in 0..9 {
+            let row: f64 = (0..9).map(|c| cov[(r, c)] * jac[c]).sum();
+            var += jac[r] * row;
+        }
+        worst = worst.max(var);
+    }
+    worst.max(0.0).sqrt().to_degrees()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    /// A fit's parameters and a covariance of size `sd` (normalised units),
+    /// correlated at random.
+    fn case(rng: &mut Rng, sd: f64) -> (U, DMatrix<f64>) {
+        let mut u = U::zeros();
+        for j in 0..5 {
+            u[j] = 0.1 * (rng.uniform() - 0.5);
+        }
+        for j in 5..8 {
+            u[j] = rng.uniform() - 0.5;
+        }
+        u[8] = -1.0 + (u[5] * u[5] + u[6] * u[6] + u[7] * u[7]);
+        let l = DMatrix::from_fn(9, 9, |_, _| sd * rng.normal());
+        (u, &l * l.transpose() / 9.0)
+    }
+
+    #[test]
+    fn the_jacobian_agrees_with_the_probes_where_steps_are_small() {
+        let mut rng = Rng::new(3);
+        let mut worst: f64 = 0.0;
+        for k in 0..200 {
+            let (u, cov) = case(&mut rng, 1e-4 * f64::from(1 + k % 20));
+            let up = Vector3::new(rng.normal() * 0.2, rng.normal() * 0.2, 1.0);
+            let b = Vector3::new(0.3, 0.5 * rng.uniform(), -0.8);
+            let (scale, field) = (800.0, 50.0);
+            let probed = heading_sigma_probed_deg(&u, &cov, scale, field, &up, &b);
+            let jac = heading_sigma_deg(&u, &cov, scale, field, &up, &b);
+            assert!(probed.is_finite() && probed > 0.0, "{probed}");
+            if probed < 3.0 {
+                worst = worst.max((jac / probed - 1.0).abs());
+            }
+        }
+        assert!(worst < 0.01, "{worst}");
+    }
+
+    #[test]
+    fn no_ellipsoid_or_no_covariance_is_infinite() {
+        let mut rng = Rng::new(4);
+        let (mut u, cov) = case(&mut rng, 1e-3);
+        let (up, b) = (Vector3::z(), Vector3::new(0.3, 0.1, -0.8));
+        let mut bad = cov.clone();
+        bad[(0, 0)] = f64::NAN;
+        assert_eq!(
+            heading_sigma_deg(&u, &bad, 1.0, 1.0, &up, &b),
+            f64::INFINITY
+        );
+        u[0] = 5.0; // A no longer positive definite
+        assert_eq!(
+            heading_sigma_deg(&u, &cov, 1.0, 1.0, &up, &b),
+            f64::INFINITY
+        );
+    }
 }
