@@ -13,7 +13,8 @@
 //! [`heading_sigma_probed_deg`], the reference it is checked against, pushes
 //! the parameters one standard deviation both ways along each principal
 //! direction of the covariance and takes central differences of the
-//! headings (18 calibrations and 720 headings a call, 7-8 times dearer).
+//! headings (18 calibrations and 720 headings a call: 283,000 instructions
+//! against 60,000, callgrind).
 //! Over `bench accuracy` and BROAD they agree within 1.2 % below 3° (0.6 %
 //! between 1.2° and 1.8°, where the `N` rule is decided) and
 //! within 10 % up to 10°; beyond, where a one-σ step is no longer small,
