@@ -39,5 +39,6 @@ pub mod report;
 pub mod restored;
 pub mod rng;
 pub mod sample;
+pub mod settle;
 pub mod time;
 pub mod timebase;

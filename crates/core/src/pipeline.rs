@@ -128,6 +128,8 @@ pub struct Pipeline {
     /// the last one did not.
     restore_failures: u64,
     restore_failure: Option<String>,
+    /// Whether the heading has settled on a newly trusted calibration.
+    settle: crate::settle::Settle,
 }
 
 /// The accelerometer reading if it shows gravity alone, as far as one
@@ -174,6 +176,7 @@ impl Pipeline {
             probation: None,
             restore_failures: 0,
             restore_failure: None,
+            settle: crate::settle::Settle::default(),
         }
     }
 
@@ -301,7 +304,20 @@ impl Pipeline {
             };
             (&levelled, mag.map(|m| l.apply(&m)))
         };
-        let mut att = Att::new(self.cfg.device.clone(), s.time, status.letter());
+        // "N" once the heading re-anchored on a newly trusted calibration
+        // has settled (the filter is told at once, below)
+        let settling = self.settle.settling(
+            status,
+            s.time,
+            self.attitude.heading_disagreement_deg(),
+            self.calibrator.n_bound_deg(),
+        );
+        let letter = if settling {
+            MagStatus::Calibrating.letter()
+        } else {
+            status.letter()
+        };
+        let mut att = Att::new(self.cfg.device.clone(), s.time, letter);
         if let Some(a) = &s.accel_g {
             att.set_accel_g(a);
         }
@@ -435,6 +451,11 @@ impl Pipeline {
     /// Uses a calibration known from elsewhere instead of learning one.
     pub fn fix_calibration(&mut self, cal: crate::calib::Calibration) {
         self.calibrator.fix(cal);
+    }
+
+    /// The attitude engine.
+    pub fn attitude(&self) -> &AttitudeEngine {
+        &self.attitude
     }
 
     /// The calibrator, for its status, counters and state.

@@ -130,6 +130,15 @@ impl AttitudeEngine {
         }
     }
 
+    /// The filter's heading disagreement with the field, degrees (`None`
+    /// for `tilt`, or before a field has reached it).
+    pub fn heading_disagreement_deg(&self) -> Option<f64> {
+        match self.mode {
+            Mode::Vqf => self.vqf.heading_disagreement_deg(),
+            _ => None,
+        }
+    }
+
     fn heading_deg(&self, a: &Attitude) -> Option<f64> {
         a.mheading_deg.or_else(|| match self.mode {
             Mode::Vqf => self.vqf.mheading_deg(),

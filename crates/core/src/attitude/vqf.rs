@@ -18,7 +18,7 @@
 use super::ahrs::{Input, Vehicle};
 use super::car::{CarConfig, CarModel};
 use super::tilt::{heading_deg, Attitude};
-use crate::geometry::heading_pitch_roll_deg;
+use crate::geometry::{angle_diff_deg, heading_pitch_roll_deg};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
 const G: f64 = 9.806_65;
@@ -110,6 +110,9 @@ pub struct VqfAhrs {
     /// Heading rate, °/s clockwise, of the last step.
     rate_dps: f64,
     was_trusted: bool,
+    /// Mean square of the field's heading less the filter's, deg², over
+    /// about [`DISAGREEMENT_TAU_S`].
+    disagree_sq: Option<f64>,
     /// A field has reached the filter since it started.
     had_mag: bool,
     creep: Creep,
@@ -160,6 +163,9 @@ impl ParkedBias {
 
 /// VQF's magnetometer time constant while the calibration is not trusted, s.
 const CALIBRATING_TAU_MAG_S: f64 = 1.0;
+
+/// Time constant of the mean square heading disagreement, s.
+const DISAGREEMENT_TAU_S: f64 = 1.0;
 
 /// The car model starts this long after the filter, s.
 const CAR_START_S: f64 = 1.0;
@@ -265,6 +271,7 @@ impl VqfAhrs {
             start_bias: None,
             rate_dps: 0.0,
             was_trusted: false,
+            disagree_sq: None,
             had_mag: false,
             creep: Creep::default(),
             run_s: 0.0,
@@ -314,6 +321,12 @@ impl VqfAhrs {
     /// Whether the car model is in use now.
     pub fn car_active(&self) -> bool {
         self.car.as_ref().is_some_and(CarModel::active)
+    }
+
+    /// RMS of the field's heading (levelled with the filter's tilt) less
+    /// the filter's over about the last second, degrees.
+    pub fn heading_disagreement_deg(&self) -> Option<f64> {
+        self.disagree_sq.map(f64::sqrt)
     }
 
     /// The filter's magnetic heading, degrees, once a field has reached it.
@@ -417,7 +430,14 @@ impl VqfAhrs {
         self.rate_dps = -(r * w).z.to_degrees();
         let (h, pitch, roll) = heading_pitch_roll_deg(&r);
         let up = r.transpose() * Vector3::z();
-        let dip = inp.mag.and_then(|m| heading_deg(&up, m)).map(|x| x.1);
+        let seen = inp.mag.and_then(|m| heading_deg(&up, m));
+        if let Some((hm, _)) = seen {
+            let d = angle_diff_deg(hm, h);
+            let w = (dt / DISAGREEMENT_TAU_S).clamp(0.0, 1.0);
+            let m = self.disagree_sq.get_or_insert(d * d);
+            *m += w * (d * d - *m);
+        }
+        let dip = seen.map(|x| x.1);
         Some(Attitude {
             roll_deg: roll,
             pitch_deg: pitch,
@@ -439,7 +459,6 @@ fn rotation(q: vqf_rs::Quaternion) -> Matrix3<f64> {
 mod tests {
     use super::super::ahrs::from_hpr;
     use super::*;
-    use crate::geometry::angle_diff_deg;
 
     #[test]
     fn learns_the_gyro_bias_while_still_and_holds_attitude() {

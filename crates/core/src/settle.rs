@@ -1,0 +1,103 @@
+//! Whether the heading has settled on a newly trusted calibration.
+//!
+//! When the calibration becomes trusted the attitude filter re-anchors its
+//! heading on the field's: what it serves is then, in effect, the mean of
+//! the field's headings since. That mean is only as good as their spread
+//! allows: with `D` the RMS disagreement between the field's heading and
+//! the filter's (over about [`CORRELATION_S`], the time the disagreement
+//! takes to change), the mean of `1 + Δt / CORRELATION_S` independent
+//! stretches is off by about `D / √(1 + Δt / CORRELATION_S)`. The status
+//! stays "C" until that is under half the `N` bound (its 95 % within the
+//! bound); the filter is told the calibration is trusted at once.
+
+use crate::calib::MagStatus;
+use crate::time::Timestamp;
+
+/// Time over which the disagreement changes (the filter's measure of it
+/// averages over as long), s.
+pub const CORRELATION_S: f64 = 1.0;
+
+/// Tracks the last time the calibration became trusted.
+#[derive(Clone, Debug, Default)]
+pub struct Settle {
+    /// When the calibration last became trusted, while not yet settled.
+    since: Option<Timestamp>,
+    /// The calibrator's status at the previous sample.
+    prev: Option<MagStatus>,
+}
+
+impl Settle {
+    /// Whether the heading at `time` is still settling, for the
+    /// calibrator's `status`, the filter's disagreement with the field
+    /// `disagreement_deg` (RMS, `None` when it has none) and the `N` bound.
+    pub fn settling(
+        &mut self,
+        status: MagStatus,
+        time: Timestamp,
+        disagreement_deg: Option<f64>,
+        n_bound_deg: f64,
+    ) -> bool {
+        let prev = self.prev.replace(status);
+        if status != MagStatus::Normal {
+            if status == MagStatus::Calibrating {
+                self.since = None;
+            }
+            return false;
+        }
+        // the end of a disturbance leaves the heading anchored as it was
+        if prev.is_none() || prev == Some(MagStatus::Calibrating) {
+            self.since = Some(time);
+        }
+        let Some(since) = self.since else {
+            return false;
+        };
+        let Some(d) = disagreement_deg.filter(|d| d.is_finite()) else {
+            self.since = None;
+            return false;
+        };
+        let dt = if time >= since {
+            time.secs_since(since)
+        } else {
+            0.0
+        };
+        let spread = d / (1.0 + dt / CORRELATION_S).sqrt();
+        if 2.0 * spread <= n_bound_deg {
+            self.since = None;
+            return false;
+        }
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at(s: f64) -> Timestamp {
+        Timestamp::from_secs_f64(s)
+    }
+
+    #[test]
+    fn a_scattered_field_heading_settles_as_its_mean_does() {
+        let mut st = Settle::default();
+        assert!(!st.settling(MagStatus::Calibrating, at(0.0), Some(6.0), 3.0));
+        // D = 6°: settled once 6 / √(1 + Δt) ≤ 1.5, Δt ≥ 15 s
+        assert!(st.settling(MagStatus::Normal, at(1.0), Some(6.0), 3.0));
+        assert!(st.settling(MagStatus::Normal, at(15.0), Some(6.0), 3.0));
+        assert!(!st.settling(MagStatus::Normal, at(16.0), Some(6.0), 3.0));
+        // settled stays settled while trusted
+        assert!(!st.settling(MagStatus::Normal, at(17.0), Some(9.0), 3.0));
+    }
+
+    #[test]
+    fn an_agreeing_field_is_settled_at_once_and_a_disturbance_is_no_new_start() {
+        let mut st = Settle::default();
+        assert!(!st.settling(MagStatus::Calibrating, at(0.0), Some(0.3), 3.0));
+        assert!(!st.settling(MagStatus::Normal, at(1.0), Some(0.3), 3.0));
+        assert!(!st.settling(MagStatus::Low, at(2.0), Some(8.0), 3.0));
+        assert!(!st.settling(MagStatus::Normal, at(3.0), Some(8.0), 3.0));
+        // trusted anew after "C": settling again
+        assert!(!st.settling(MagStatus::Calibrating, at(4.0), Some(8.0), 3.0));
+        assert!(st.settling(MagStatus::Normal, at(5.0), Some(8.0), 3.0));
+    }
+}
