@@ -47,6 +47,7 @@ mod protocols;
 mod replay_stream;
 mod restored_state;
 mod service;
+mod settling;
 mod signalk;
 mod startup_hang;
 mod support;

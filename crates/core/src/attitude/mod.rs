@@ -130,11 +130,12 @@ impl AttitudeEngine {
         }
     }
 
-    /// The filter's heading disagreement with the field, degrees (`None`
-    /// for `tilt`, or before a field has reached it).
-    pub fn heading_disagreement_deg(&self) -> Option<f64> {
+    /// The filter's heading disagreement with the field, degrees:
+    /// `Some(None)` before a field has reached it, `None` for the modes
+    /// without the measure (`ahrs`, `tilt`).
+    pub fn heading_disagreement_deg(&self) -> Option<Option<f64>> {
         match self.mode {
-            Mode::Vqf => self.vqf.heading_disagreement_deg(),
+            Mode::Vqf => Some(self.vqf.heading_disagreement_deg()),
             _ => None,
         }
     }

@@ -113,6 +113,8 @@ pub struct VqfAhrs {
     /// Mean square of the field's heading less the filter's, deg², over
     /// about [`DISAGREEMENT_TAU_S`].
     disagree_sq: Option<f64>,
+    /// Seconds of field the disagreement has been measured over.
+    disagree_s: f64,
     /// A field has reached the filter since it started.
     had_mag: bool,
     creep: Creep,
@@ -272,6 +274,7 @@ impl VqfAhrs {
             rate_dps: 0.0,
             was_trusted: false,
             disagree_sq: None,
+            disagree_s: 0.0,
             had_mag: false,
             creep: Creep::default(),
             run_s: 0.0,
@@ -325,8 +328,11 @@ impl VqfAhrs {
 
     /// RMS of the field's heading (levelled with the filter's tilt) less
     /// the filter's over about the last second, degrees.
+    /// `None` until it has been measured over [`DISAGREEMENT_TAU_S`].
     pub fn heading_disagreement_deg(&self) -> Option<f64> {
-        self.disagree_sq.map(f64::sqrt)
+        self.disagree_sq
+            .filter(|_| self.disagree_s >= DISAGREEMENT_TAU_S)
+            .map(f64::sqrt)
     }
 
     /// The filter's magnetic heading, degrees, once a field has reached it.
@@ -434,6 +440,7 @@ impl VqfAhrs {
         if let Some((hm, _)) = seen {
             let d = angle_diff_deg(hm, h);
             let w = (dt / DISAGREEMENT_TAU_S).clamp(0.0, 1.0);
+            self.disagree_s += dt;
             let m = self.disagree_sq.get_or_insert(d * d);
             *m += w * (d * d - *m);
         }
@@ -493,6 +500,40 @@ mod tests {
             angle_diff_deg(o.mheading_deg.unwrap(), h_true).abs() < 0.1,
             "{o:?}"
         );
+    }
+
+    #[test]
+    fn the_disagreement_is_small_for_a_steady_field_and_follows_a_jittering_one() {
+        let accel = Vector3::new(0.0, 0.0, 1.0);
+        let still = Vector3::zeros();
+        let north = Vector3::new(0.4, 0.0, -0.9);
+        let mut a = VqfAhrs::new(VqfConfig::default());
+        assert_eq!(a.heading_disagreement_deg(), None);
+        let step = |a: &mut VqfAhrs, m: &Vector3<f64>| {
+            a.update(&Input {
+                dt_s: 0.01,
+                gyro_dps: &still,
+                accel_g: &accel,
+                mag: Some(m),
+                mag_trusted: true,
+            });
+        };
+        for _ in 0..1000 {
+            step(&mut a, &north);
+        }
+        let steady = a.heading_disagreement_deg().unwrap();
+        assert!(steady < 0.1, "{steady}");
+        // the field's heading swings ±6° about north every 0.2 s
+        let swing = |deg: f64| {
+            let r = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), deg.to_radians());
+            r * north
+        };
+        for k in 0..500 {
+            let deg = if (k / 20) % 2 == 0 { 6.0 } else { -6.0 };
+            step(&mut a, &swing(deg));
+        }
+        let jitter = a.heading_disagreement_deg().unwrap();
+        assert!(jitter > 3.0 && jitter < 9.0, "{jitter}");
     }
 
     #[test]
