@@ -10,7 +10,7 @@
 //! stream gives the same records however fast it is fed.
 
 use crate::attitude::{AttitudeConfig, AttitudeEngine};
-use crate::calib::{Calibrator, CalibratorConfig, MagStatus};
+use crate::calib::{Calibration, Calibrator, CalibratorConfig, MagStatus};
 use crate::protocol::witmotion::Scales;
 use crate::protocol::{DecodeCounters, ModuleDecoder, ProtocolSetting};
 use crate::report::{Att, Cal, Record};
@@ -258,9 +258,22 @@ impl Pipeline {
             let bias = self.attitude.gyro_bias_dps().unwrap_or_default();
             self.calibrator.turned(&((w - bias) * dt_s));
         }
+        let before = self.calibrator.current().copied();
+        let was_determined = self.calibrator.determined();
         let mut mag = s
             .mag_raw
             .and_then(|raw| self.calibrator.update(&raw, level.as_ref(), s.time));
+        if self.calibrator.determined()
+            && !was_determined
+            && self.calibrator.replaced_poor_stand_in()
+        {
+            // the first calibration the data determine replaces a stand-in
+            // that was plainly wrong: a new measure of the same heading, not
+            // a turn, so the filter's heading moves with it at once (where
+            // the two are close, the filter's smoothing is worth more)
+            let shift = heading_shift_deg(before, self.calibrator.current(), s);
+            self.attitude.shift_heading(shift);
+        }
         let mut status = self.calibrator.status();
         if let Some(p) = &mut self.probation {
             if let Some(m) = &mag {
@@ -450,5 +463,21 @@ impl Pipeline {
             empty_cycles: self.decoder.empty_cycles(),
             implausible_values: self.implausible,
         }
+    }
+}
+
+/// How far the calibration change from `before` to `after` moves the
+/// heading of sample `s`, degrees clockwise (0 when nothing changed or
+/// nothing can tell).
+fn heading_shift_deg(before: Option<Calibration>, after: Option<&Calibration>, s: &Sample) -> f64 {
+    let (Some(b), Some(a), Some(raw), Some(up)) = (before, after, s.mag_raw, s.accel_g) else {
+        return 0.0;
+    };
+    match (
+        crate::geometry::heading_deg(&up, &b.apply(&raw)),
+        crate::geometry::heading_deg(&up, &a.apply(&raw)),
+    ) {
+        (Some((hb, _)), Some((ha, _))) => crate::geometry::angle_diff_deg(ha, hb),
+        _ => 0.0,
     }
 }

@@ -158,6 +158,15 @@ impl AttitudeEngine {
         }
     }
 
+    /// The calibration changed under the heading, moving it by `deg`
+    /// clockwise: the filter's heading moves with it at once (only `vqf`
+    /// smooths the heading over seconds).
+    pub fn shift_heading(&mut self, deg: f64) {
+        if self.mode == Mode::Vqf {
+            self.vqf.shift_heading(deg);
+        }
+    }
+
     /// Starts the engine from a gyro bias learned before (a restored state).
     pub fn set_gyro_bias_dps(&mut self, b: &Vector3<f64>) {
         self.ahrs.set_gyro_bias_dps(b);

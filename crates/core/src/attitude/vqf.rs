@@ -21,6 +21,8 @@ use super::tilt::{heading_deg, Attitude};
 use crate::geometry::heading_pitch_roll_deg;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
+use std::f64::consts::PI;
+
 const G: f64 = 9.806_65;
 
 /// Settings of the VQF-based filter and the car model around it.
@@ -303,6 +305,20 @@ impl VqfAhrs {
             if let Some(v) = &mut self.vqf {
                 v.f.set_bias_estimate([b.x, b.y, b.z], Some(RESTORED_BIAS_SIGMA));
             }
+        }
+    }
+
+    /// Turns the heading by `deg` clockwise (a new calibration's measure of
+    /// it), keeping what the filter has smoothed.
+    pub fn shift_heading(&mut self, deg: f64) {
+        if let Some(v) = self
+            .vqf
+            .as_mut()
+            .filter(|_| self.had_mag && deg.is_finite())
+        {
+            // VQF's heading offset turns counter-clockwise about up
+            let d = v.f.state().delta - deg.to_radians();
+            v.f.state_mut().delta = (d + PI).rem_euclid(2.0 * PI) - PI;
         }
     }
 

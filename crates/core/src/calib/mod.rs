@@ -241,6 +241,9 @@ pub struct Calibrator {
     /// The calibration served is one the data determined (or one given or
     /// restored), not the uncorrected stand-in.
     determined: bool,
+    /// The first fit the data determined explained the field clearly
+    /// better than the uncorrected stand-in it replaced.
+    replaced_poor_stand_in: bool,
     /// A calibration was given (configured or restored): the field it
     /// learned is known from the start, and the disturbance test runs.
     given: bool,
@@ -370,6 +373,7 @@ impl Calibrator {
             misfit: None,
             misfit_floor: None,
             determined,
+            replaced_poor_stand_in: false,
             given: determined,
             noise: NoiseEstimator::default(),
             detector: Detector::expecting(expected_dip),
@@ -762,6 +766,12 @@ impl Calibrator {
                                     .fraction(|h| s.calibration.apply(&(h * scale)))
                                     >= WIDE_COVERAGE) =>
                     {
+                        if !self.determined {
+                            self.replaced_poor_stand_in = matches!(
+                                (spread, a.predictors.rms(s.stage)),
+                                (Some(st), Some(f)) if st >= CLEARLY_BETTER * f
+                            );
+                        }
                         self.adopt(&s);
                         if !self.determined {
                             // the misfit so far measured the stand-in
@@ -883,6 +893,14 @@ impl Calibrator {
     /// The calibration in use, if any.
     pub fn current(&self) -> Option<&Calibration> {
         self.current.as_ref()
+    }
+
+    /// Whether the first fit the data determined predicted the field's
+    /// magnitude [`CLEARLY_BETTER`] times better than the uncorrected
+    /// stand-in it replaced: the heading served before it was wrong, not
+    /// merely noisy.
+    pub fn replaced_poor_stand_in(&self) -> bool {
+        self.replaced_poor_stand_in
     }
 
     /// Whether the calibration served is one the data determined, or one
@@ -1122,6 +1140,10 @@ pub fn determined_fit(s: &als::Solution, n_bound_deg: f64) -> bool {
     let adopt = ADOPT_BOUND_DEG.max(n_bound_deg);
     s.sigma_deg.is_finite() && 2.0 * s.sigma_deg <= adopt && plausible_shape(&s.calibration)
 }
+
+/// How many times better than the stand-in a first fit must predict the
+/// field's magnitude for the stand-in to count as wrong rather than noisy.
+pub const CLEARLY_BETTER: f64 = 2.0;
 
 /// Whether a first fit predicts new samples (`fit_rms`, relative RMS of
 /// the field's magnitude, scored before they are learned) better than the

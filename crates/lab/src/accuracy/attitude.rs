@@ -201,4 +201,34 @@ mod tests {
         assert!(h.rms < 1.0 && h.max < 2.0, "heading {h:?}");
         assert!(p.rms < 0.5, "pitch {p:?}");
     }
+
+    #[test]
+    fn the_default_mode_is_no_worse_than_tilt_on_the_paper_and_the_tumble() {
+        let mode = headingd_core::attitude::AttitudeConfig::default().mode;
+        for sc in [Scenario::paper(), Scenario::tumble()] {
+            let sc = sc.with_timing(0.5, 0.0);
+            let (mut worst, mut worst_tilt) = (0.0f64, 0.0f64);
+            for seed in 1..=5 {
+                let run = |m| {
+                    let o = run_scenario(&sc, seed, EstimatorKind::Als, m, None);
+                    let heading: Vec<Option<f64>> = o.track.iter().map(|p| p.1).collect();
+                    stats(&heading, &o.track, 40.0)
+                };
+                let (h, t) = (run(mode), run(Mode::Tilt));
+                assert!(
+                    h.rms <= t.rms,
+                    "{} seed {seed}: {h:?} vs tilt {t:?}",
+                    sc.name
+                );
+                worst = worst.max(h.max);
+                worst_tilt = worst_tilt.max(t.max);
+            }
+            // measured: paper 0.45° (tilt 1.10°), tumble 0.13° (tilt 1.17°)
+            assert!(
+                worst <= worst_tilt,
+                "{}: worst {worst:.2}° vs tilt {worst_tilt:.2}°",
+                sc.name
+            );
+        }
+    }
 }
