@@ -64,7 +64,6 @@ pub struct Solved {
 #[derive(Clone, Debug)]
 pub struct AttitudeEngine {
     cfg: AttitudeConfig,
-    mode: Mode,
     ahrs: Ahrs,
     vqf: VqfAhrs,
 }
@@ -74,7 +73,6 @@ impl AttitudeEngine {
     pub fn new(cfg: &AttitudeConfig) -> AttitudeEngine {
         AttitudeEngine {
             cfg: *cfg,
-            mode: cfg.mode,
             ahrs: Ahrs::new(cfg.ahrs),
             vqf: VqfAhrs::new(cfg.vqf),
         }
@@ -91,7 +89,7 @@ impl AttitudeEngine {
         dt_s: f64,
     ) -> Option<Solved> {
         let accel = s.accel_g.as_ref()?;
-        match (self.mode, s.gyro_dps.as_ref()) {
+        match (self.cfg.mode, s.gyro_dps.as_ref()) {
             (Mode::Ahrs | Mode::Vqf, Some(gyro)) => {
                 let usable = mag.filter(|_| !matches!(status, MagStatus::Low | MagStatus::High));
                 let input = Input {
@@ -101,7 +99,7 @@ impl AttitudeEngine {
                     mag: usable,
                     mag_trusted: status == MagStatus::Normal,
                 };
-                let a = match self.mode {
+                let a = match self.cfg.mode {
                     Mode::Vqf => self.vqf.update(&input)?,
                     _ => self.ahrs.update(&input)?,
                 };
@@ -110,7 +108,7 @@ impl AttitudeEngine {
                     mheading_deg: mag.and(self.heading_deg(&a)),
                     ..a
                 };
-                let rate = match self.mode {
+                let rate = match self.cfg.mode {
                     Mode::Vqf => self.vqf.heading_rate_dps(),
                     _ => self.ahrs.heading_rate_dps(),
                 };
@@ -134,14 +132,14 @@ impl AttitudeEngine {
     /// `Some(None)` before a field has reached it, `None` for the modes
     /// without the measure (`ahrs`, `tilt`).
     pub fn heading_disagreement_deg(&self) -> Option<Option<f64>> {
-        match self.mode {
+        match self.cfg.mode {
             Mode::Vqf => Some(self.vqf.heading_disagreement_deg()),
             _ => None,
         }
     }
 
     fn heading_deg(&self, a: &Attitude) -> Option<f64> {
-        a.mheading_deg.or_else(|| match self.mode {
+        a.mheading_deg.or_else(|| match self.cfg.mode {
             Mode::Vqf => self.vqf.mheading_deg(),
             _ => self.ahrs.mheading_deg(),
         })
@@ -149,7 +147,7 @@ impl AttitudeEngine {
 
     /// The gyro bias the engine has learned, °/s (`None` for `tilt`).
     pub fn gyro_bias_dps(&self) -> Option<Vector3<f64>> {
-        match self.mode {
+        match self.cfg.mode {
             Mode::Ahrs => Some(self.ahrs.gyro_bias_dps()),
             Mode::Vqf => Some(self.vqf.gyro_bias_dps()),
             Mode::Tilt => None,
@@ -172,7 +170,7 @@ impl AttitudeEngine {
     /// clockwise: the filter's heading moves with it at once (only `vqf`
     /// smooths the heading over seconds).
     pub fn shift_heading(&mut self, deg: f64) {
-        if self.mode == Mode::Vqf {
+        if self.cfg.mode == Mode::Vqf {
             self.vqf.shift_heading(deg);
         }
     }

@@ -23,7 +23,8 @@
 
 use super::als::params::{quadric, U};
 use super::Calibration;
-use crate::geometry::angle_diff_deg;
+#[cfg(test)]
+use crate::geometry::{angle_diff_deg, heading_deg};
 use nalgebra::DMatrix;
 use nalgebra::{Matrix3, Rotation3, SymmetricEigen, Unit, Vector3};
 
@@ -33,7 +34,9 @@ const PROBE_TILT_RAD: f64 = 10.0 * std::f64::consts::PI / 180.0;
 /// The heading σ (degrees) that parameters `u` with covariance `cov` imply,
 /// for a vehicle whose accelerometer reads `up` and whose field (body,
 /// output units) is `b`, by central differences. Infinity when a one-σ
-/// change of the parameters is no ellipsoid at all.
+/// change of the parameters is no ellipsoid at all. The reference the
+/// tests hold [`heading_sigma_deg`] to.
+#[cfg(test)]
 pub fn heading_sigma_probed_deg(
     u: &U,
     cov: &DMatrix<f64>,
@@ -72,8 +75,8 @@ pub fn heading_sigma_probed_deg(
             return f64::INFINITY;
         };
         for (k, (u, h)) in probes.iter().enumerate() {
-            match (heading_of(u, &cp.apply(h)), heading_of(u, &cm.apply(h))) {
-                (Some(hp), Some(hm)) => {
+            match (heading_deg(u, &cp.apply(h)), heading_deg(u, &cm.apply(h))) {
+                (Some((hp, _)), Some((hm, _))) => {
                     let d = angle_diff_deg(hp, hm) / 2.0;
                     var[k] += d * d;
                 }
@@ -121,19 +124,6 @@ fn probes(
         }
     }
     Some(probes)
-}
-
-/// [`crate::geometry::heading_deg`]'s heading, bit for bit, for an `up`
-/// already normalised as it normalises it, without the dip.
-fn heading_of(up: &Vector3<f64>, mag: &Vector3<f64>) -> Option<f64> {
-    let east = mag.cross(up);
-    if !(east.norm() > 1e-6 * mag.norm()) {
-        return None;
-    }
-    let north = up.cross(&east);
-    let h = east.x.atan2(north.x).to_degrees();
-    let heading = if h < 0.0 { h + 360.0 } else { h };
-    Some(if heading >= 360.0 { 0.0 } else { heading })
 }
 
 /// The heading σ (degrees) that parameters `u` with covariance `cov` (9×9)
