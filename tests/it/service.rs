@@ -402,11 +402,14 @@ fn the_calibration_is_saved_as_soon_as_it_is_trusted_and_each_step_is_logged() {
     let d = TempDir::new("svc-keep").unwrap();
     let mut link = PtyLink::open(Some(&d.0.join("imu0"))).unwrap();
     let state = d.0.join("calibration.json");
+    // the whole stream is written before the client reads: room for all
+    // of it, so no record the test waits for is skipped as too far behind
     let cfg = config(
         &d.0,
         link.path(),
         &format!(
-            "[calibration]\nstate_file = \"{}\"\nsave_interval_s = 3600\n",
+            "client_queue = 8192\nclient_buffer_bytes = 4194304\n\
+             [calibration]\nstate_file = \"{}\"\nsave_interval_s = 3600\n",
             state.display()
         ),
     );
