@@ -161,6 +161,11 @@ pub fn keys(raw: &RawConfig) -> Vec<Key> {
             Range::above(0.0, 180.0),
         ),
         key(
+            "magnetometer.relearn_keep_s",
+            m.relearn_keep_s,
+            Range::closed(0.0, 86_400.0),
+        ),
+        key(
             "magnetometer.gate_pct",
             m.gate_pct,
             Range::above(0.0, 100.0),

@@ -242,6 +242,9 @@ pub struct RawMagnetometer {
     pub max_change_deg: f64,
     /// Stability window, seconds of sample time.
     pub stability_window_s: f64,
+    /// als: seconds a re-learnt calibration stays provisional, the one it
+    /// replaced kept (0 = accepted at once).
+    pub relearn_keep_s: f64,
     pub rls: RawRls,
     pub als: RawAls,
     pub disturbance: RawDisturbance,
@@ -276,6 +279,7 @@ impl Default for RawMagnetometer {
             max_residual_pct: c.max_residual_pct,
             max_change_deg: c.max_change_deg,
             stability_window_s: c.stability_window_s,
+            relearn_keep_s: c.relearn_keep_s,
             rls: RawRls::default(),
             als: RawAls::default(),
             disturbance: RawDisturbance::default(),

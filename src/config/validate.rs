@@ -226,6 +226,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
                 max_residual_pct: m.max_residual_pct,
                 max_change_deg: m.max_change_deg,
                 stability_window_s: m.stability_window_s,
+                relearn_keep_s: m.relearn_keep_s,
             },
             declination_deg: h.declination_deg.unwrap_or(0.0),
             rate_hz: d.rate_hz,
@@ -376,6 +377,12 @@ mod tests {
         let e = validate(&parse("[magnetometer]\nn_bound_deg = -1.0\n", "t.toml").unwrap())
             .unwrap_err();
         assert!(e.0.contains("magnetometer.n_bound_deg"), "{e}");
+        let e = validate(&parse("[magnetometer]\nrelearn_keep_s = -5.0\n", "t.toml").unwrap())
+            .unwrap_err();
+        assert!(e.0.contains("magnetometer.relearn_keep_s"), "{e}");
+        let c =
+            validate(&parse("[magnetometer]\nrelearn_keep_s = 0.0\n", "t.toml").unwrap()).unwrap();
+        assert_eq!(c.core.calibrator.relearn_keep_s, 0.0);
         // the older name still reads
         let c = validate(&parse("[magnetometer]\nmax_heading_unc_deg = 2.5\n", "t.toml").unwrap())
             .unwrap();

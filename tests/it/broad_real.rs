@@ -106,6 +106,31 @@ fn a_given_calibration_flags_the_attached_magnet() {
 }
 
 #[test]
+fn a_magnet_riding_on_the_module_is_flagged_while_it_is_there_from_a_cold_start() {
+    let (Some(one), Some(three), Some(calm)) = (trial("32_"), trial("34_"), trial("04_")) else {
+        return;
+    };
+    let cfg = CoreConfig::default();
+    // the magnet is re-learnt as the module's iron while it rides along,
+    // and the field is still reported off the calibration it replaced
+    for t in [&one, &three] {
+        let run = run_headingd(t, &cfg, &Start::Cold);
+        let (off_flagged, _) = flagged(t, &run.mag_st);
+        assert!(
+            off_flagged >= 0.95,
+            "{}: {:.1} % of the samples >15 % off flagged",
+            t.name,
+            100.0 * off_flagged
+        );
+        let m = evaluate(&run.quat, &t.ref_q, &t.movement);
+        assert!(m.heading_rmse_deg <= 4.0, "{}: {m:?}", t.name);
+    }
+    let run = run_headingd(&calm, &cfg, &Start::Cold);
+    let (_, all) = flagged(&calm, &run.mag_st);
+    assert!(all <= 0.01, "undisturbed: {:.2} % flagged", 100.0 * all);
+}
+
+#[test]
 fn a_cold_start_on_slow_rotation_reaches_n_and_n_holds_within_5_degrees() {
     let Some(t) = trial("04_") else { return };
     let mut cfg = CoreConfig::default();

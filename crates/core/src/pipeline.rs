@@ -278,17 +278,15 @@ impl Pipeline {
             self.attitude.shift_heading(shift);
         }
         let mut status = self.calibrator.status();
+        // a restored calibration not yet shown to fit, or a clock not yet
+        // measured, is not vouched for
+        let mut held_back = unmeasured;
         if let Some(p) = &mut self.probation {
             if let Some(m) = &mag {
                 p.add(m, self.cfg.calibrator.field_strength, level.as_ref());
             }
             match p.verdict(self.cfg.calibrator.gate_pct, RESTORED_DIP_SPREAD_DEG) {
-                crate::restored::Verdict::Pending => {
-                    // not vouched for until it has shown it fits
-                    if status == MagStatus::Normal {
-                        status = MagStatus::Calibrating;
-                    }
-                }
+                crate::restored::Verdict::Pending => held_back = true,
                 crate::restored::Verdict::Passed => self.probation = None,
                 crate::restored::Verdict::Failed(why) => {
                     self.calibrator = Calibrator::new(self.cfg.calibrator.clone());
@@ -300,7 +298,7 @@ impl Pipeline {
                 }
             }
         }
-        if unmeasured && status == MagStatus::Normal {
+        if held_back && status == MagStatus::Normal {
             status = MagStatus::Calibrating;
         }
         // the calibration is learned in the mounted frame; attitude and
@@ -336,9 +334,17 @@ impl Pipeline {
         }
         // the attitude holds the field back only when it is flagged against
         // a calibration vouched for; before that the flag may be the fit's
+        // ... and a field off a kept calibration only where the one in use
+        // (re-learnt, provisional) does not explain it either
         let for_attitude = match status {
             MagStatus::Low | MagStatus::High if !self.calibrator.field_vouched() => {
                 MagStatus::Calibrating
+            }
+            MagStatus::Low | MagStatus::High if self.calibrator.provisional_s(s.time).is_some() => {
+                match self.calibrator.status_in_use() {
+                    MagStatus::Normal if held_back => MagStatus::Calibrating,
+                    other => other,
+                }
             }
             other => other,
         };

@@ -22,6 +22,7 @@ pub mod batch;
 pub mod coverage;
 pub mod disturbance;
 pub mod ellipsoid;
+mod home;
 pub mod model;
 pub mod noise;
 pub mod relearn;
@@ -103,6 +104,11 @@ pub struct CalibratorConfig {
     pub max_change_deg: f64,
     /// Stability window, seconds of sample time.
     pub stability_window_s: f64,
+    /// `als`: seconds of sample time a re-learnt calibration stays
+    /// provisional: the one it replaced is kept (and comes back if the
+    /// field fits it again), and `mag_st` says the field is disturbed.
+    /// 0 accepts a re-learnt calibration at once.
+    pub relearn_keep_s: f64,
 }
 
 impl Default for CalibratorConfig {
@@ -123,6 +129,7 @@ impl Default for CalibratorConfig {
             max_residual_pct: 2.0,
             max_change_deg: 0.25,
             stability_window_s: 10.0,
+            relearn_keep_s: 300.0,
         }
     }
 }
@@ -260,6 +267,11 @@ pub struct Calibrator {
     challenger: Option<relearn::Challenger>,
     /// The calibration a re-learnt one replaced.
     previous: Option<Calibration>,
+    /// It, with what it had learned, while the change might still go away.
+    home: Option<home::Home>,
+    /// The status against the calibration in use (`status` says the field
+    /// is disturbed while a re-learnt one is provisional).
+    status_in_use: MagStatus,
     /// Before the scale is known: the readings so far, waiting for one to
     /// be confirmed by the next.
     unconfirmed: Vec<Seen>,
@@ -384,6 +396,8 @@ impl Calibrator {
             fixed: false,
             challenger: None,
             previous: None,
+            home: None,
+            status_in_use: MagStatus::Calibrating,
             unconfirmed: Vec::new(),
             turned: None,
             rest_armed: false,
@@ -453,6 +467,7 @@ impl Calibrator {
         if let Some(a) = accel_g.filter(|a| a.iter().all(|v| v.is_finite()) && a.norm() > 0.1) {
             self.up = *a;
         }
+        self.watch_home(raw, time);
         let field = self.cfg.field_strength;
         let before = self.current.map(|c| c.apply(raw));
         // before a fit is determined, and while the body has not turned,
@@ -602,13 +617,71 @@ impl Calibrator {
             let m = self.misfit_mean.get_or_insert(r);
             *m += MISFIT_WEIGHT * (r - *m);
         }
-        self.status = match dist {
+        self.status_in_use = match dist {
             Disturbance::Low => MagStatus::Low,
             Disturbance::High => MagStatus::High,
             Disturbance::None if self.trusted => MagStatus::Normal,
             Disturbance::None => MagStatus::Calibrating,
         };
+        self.status = match (&self.home, self.status_in_use) {
+            (Some(h), MagStatus::Normal | MagStatus::Calibrating) => match h.side() {
+                Disturbance::Low => MagStatus::Low,
+                _ => MagStatus::High,
+            },
+            (_, s) => s,
+        };
         body
+    }
+
+    /// While a re-learnt calibration is provisional: brings the kept one
+    /// back when the field fits it again, forgets it once the change has
+    /// lasted `relearn_keep_s`.
+    fn watch_home(&mut self, raw: &Vector3<f64>, time: Timestamp) {
+        let Some(h) = &self.home else { return };
+        match h.age_s(time) {
+            Some(age) if age < self.cfg.relearn_keep_s => {}
+            // accepted (or a new stream began)
+            _ => {
+                self.home = None;
+                return;
+            }
+        }
+        let field = self.cfg.field_strength;
+        let scale = self.scale.unwrap_or(raw.norm());
+        let kept = h
+            .saved()
+            .calibration()
+            .copied()
+            .unwrap_or_else(|| self.prior_or_uncorrected(scale));
+        let Some(now) = self.current else { return };
+        let misfit = |c: &Calibration| c.apply(raw).norm() / field - 1.0;
+        let margin = self.cfg.disturbance.magnitude_pct / 100.0;
+        let (r_home, r_now) = (misfit(&kept), misfit(&now));
+        let back = self
+            .home
+            .as_mut()
+            .is_some_and(|h| h.fits_again(r_home, r_now, margin, time));
+        if !back {
+            return;
+        }
+        if let Some(h) = self.home.take() {
+            h.into_saved().restore(self);
+            self.challenger = None;
+            self.history.clear();
+            self.learned_at_tick = self.counters.learned;
+        }
+    }
+
+    /// Seconds a re-learnt calibration has been provisional, while the one
+    /// it replaced is kept.
+    pub fn provisional_s(&self, time: Timestamp) -> Option<f64> {
+        self.home.as_ref().and_then(|h| h.age_s(time))
+    }
+
+    /// The status against the calibration in use: what the attitude
+    /// follows (`status` also flags a field off a kept calibration).
+    pub fn status_in_use(&self) -> MagStatus {
+        self.status_in_use
     }
 
     /// Decides the normalisation scale from the first readings: the
@@ -851,7 +924,7 @@ impl Calibrator {
     /// Once a second: replaces the calibration by the challenger's when
     /// the change it learned has lasted and is determined.
     fn challenge(&mut self, time: Timestamp, raw: &Vector3<f64>, var: &[f64; 3]) {
-        let (Engine::Als(a), Some(ch)) = (&mut self.engine, &mut self.challenger) else {
+        let (Engine::Als(_), Some(ch)) = (&self.engine, &mut self.challenger) else {
             return;
         };
         let scale = self.scale.unwrap_or(1.0);
@@ -863,8 +936,12 @@ impl Calibrator {
         let Some(ch) = self.challenger.take() else {
             return;
         };
+        if self.home.is_none() && self.cfg.relearn_keep_s > 0.0 {
+            // the vehicle's own calibration, should the change go away
+            self.home = Some(home::Home::new(home::Saved::of(self), time, ch.side()));
+        }
         let (als, coverage) = ch.into_parts();
-        *a = als;
+        self.engine = Engine::Als(als);
         self.coverage = coverage;
         self.coverage_points = 0;
         self.previous = self.current;
@@ -981,12 +1058,22 @@ impl Calibrator {
             model_misfit: self.misfit,
             misfit_floor: self.misfit_floor,
             noise_counts: self.noise_var().map(|v| v.map(f64::sqrt)),
-            disturbance: self.detector.state(),
+            disturbance: match (self.detector.state(), &self.home) {
+                (Disturbance::None, Some(h)) => h.side(),
+                (d, _) => d,
+            },
         }
     }
 
     /// Everything needed to continue after a restart.
     pub fn snapshot(&self, device: &str, time: Timestamp) -> Option<state::CalState> {
+        if let Some(h) = &self.home {
+            // a provisional calibration is not saved: the kept one is
+            let mut kept = self.clone();
+            kept.home = None;
+            h.saved().clone().restore(&mut kept);
+            return kept.snapshot(device, time);
+        }
         Some(state::CalState {
             format: state::FORMAT,
             estimator: self.cfg.estimator,

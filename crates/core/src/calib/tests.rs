@@ -366,6 +366,90 @@ fn a_lasting_change_of_hard_iron_is_flagged_then_relearned() {
 }
 
 #[test]
+fn a_relearnt_calibration_is_provisional_and_the_old_comes_back_with_the_old_field() {
+    let (mut c, old) = relearning_calibrator();
+    let h0 = Vector3::new(370.0, -280.0, 140.0);
+    // a magnet fixed near the module for 60 s: learned, but still flagged
+    let mut after_relearn = Vec::new();
+    for (v, t) in tumble(&h0, 60.0, 600) {
+        c.update(&v, None, t);
+        if c.counters().relearned == 1 {
+            after_relearn.push((c.status(), c.status_in_use(), c.provisional_s(t)));
+        }
+    }
+    assert_eq!(c.counters().relearned, 1);
+    assert!(
+        after_relearn.len() > 100,
+        "relearnt after {} samples",
+        600 - after_relearn.len()
+    );
+    // (the sample the new fit was made at was judged before it)
+    for (st, in_use, prov) in &after_relearn[1..] {
+        // the field is not the vehicle's, though the new fit explains it
+        assert!(matches!(st, MagStatus::Low | MagStatus::High), "{st:?}");
+        assert!(
+            !matches!(in_use, MagStatus::Low | MagStatus::High),
+            "{in_use:?}"
+        );
+        assert!(prov.is_some());
+    }
+    // the provisional calibration is the magnet's ...
+    let cal = *c.current().unwrap();
+    assert!((cal.apply(&(Vector3::x() * 500.0 + h0)).norm() - 1.0).abs() < 0.01);
+    // ... and what is saved is the kept one
+    let saved = c.snapshot("/dev/imu0", Timestamp(120_000_000)).unwrap();
+    let saved_h0 = saved.calibration.unwrap().to_calibration().h0;
+    assert!(
+        (saved_h0 - old.h0).norm() < 0.1,
+        "{saved_h0:?} vs {:?}",
+        old.h0
+    );
+    // the magnet taken away: the kept calibration comes back within seconds
+    let mut back_after = None;
+    for (i, (v, t)) in tumble(&old.h0, 120.0, 300).into_iter().enumerate() {
+        c.update(&v, None, t);
+        if back_after.is_none() && c.provisional_s(t).is_none() {
+            back_after = Some(i as f64 * 0.1);
+        }
+    }
+    let back_after = back_after.expect("the kept calibration never came back");
+    assert!(back_after <= 5.0, "came back after {back_after:.1} s");
+    assert_eq!(c.counters().relearned, 1, "not learned again");
+    assert_eq!(c.status(), MagStatus::Normal);
+    let moved = c.current().unwrap().max_direction_change_deg(
+        &old,
+        &spiral(20).map(|u| u * 500.0 + old.h0).collect::<Vec<_>>(),
+    );
+    assert!(moved < 1.0, "calibration turned {moved:.2}°");
+}
+
+#[test]
+fn a_relearnt_calibration_is_accepted_once_the_change_has_lasted() {
+    let mut c = Calibrator::new(CalibratorConfig {
+        noise_counts: Some(1.0),
+        relearn_keep_s: 30.0,
+        ..cfg(EstimatorKind::Als, 1.0)
+    });
+    for (v, t) in tumble(&Vector3::new(120.0, -80.0, 40.0), 0.0, 600) {
+        c.update(&v, None, t);
+    }
+    let h0 = Vector3::new(370.0, -280.0, 140.0);
+    let mut accepted = None;
+    for (v, t) in tumble(&h0, 60.0, 1200) {
+        c.update(&v, None, t);
+        if c.counters().relearned == 1 && accepted.is_none() && c.provisional_s(t).is_none() {
+            accepted = Some(t);
+        }
+    }
+    assert!(accepted.is_some(), "never accepted");
+    assert_eq!(c.status(), MagStatus::Normal);
+    // the new field is the calibration's now: the old one is not kept
+    let saved = c.snapshot("/dev/imu0", Timestamp(200_000_000)).unwrap();
+    let saved_h0 = saved.calibration.unwrap().to_calibration().h0;
+    assert!((saved_h0 - h0).norm() < 5.0, "{saved_h0:?}");
+}
+
+#[test]
 fn a_passing_change_is_flagged_and_not_learned() {
     let (mut c, old) = relearning_calibrator();
     let mut flagged = 0;

@@ -70,6 +70,11 @@ pub struct Cal {
     pub change_deg: Option<f64>,
     /// "none", "low" or "high".
     pub disturbance: Disturbance,
+    /// Seconds a re-learnt calibration has been provisional (the one it
+    /// replaced is kept, and the field reported disturbed); absent
+    /// otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub provisional_s: Option<f64>,
     /// Why `ATT.heading` is omitted, when no declination is known.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub heading_note: Option<&'static str>,
@@ -126,6 +131,7 @@ impl Cal {
             noise_counts: q.noise_counts.map(|n| n.map(|v| round(v, 2))),
             change_deg: round_opt(q.change_deg, 4),
             disturbance: q.disturbance,
+            provisional_s: c.provisional_s(time).map(|s| round(s, 1)),
             heading_note: None,
         }
     }

@@ -34,6 +34,7 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>) {
         noise_counts,
         change_deg,
         disturbance,
+        provisional_s,
         heading_note,
     } = c;
     let CalCounters {
@@ -119,6 +120,7 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>) {
         Disturbance::Low => b",\"disturbance\":\"low\"",
         Disturbance::High => b",\"disturbance\":\"high\"",
     });
+    t.field(b",\"provisional_s\":", *provisional_s);
     if let Some(note) = heading_note {
         t.put(b",\"heading_note\":");
         tail_str(&mut t, out, note);
@@ -177,6 +179,7 @@ mod tests {
             noise_counts: Some([num(2), num(2), num(2)]),
             change_deg: Some(num(4)),
             disturbance: [Disturbance::None, Disturbance::Low, Disturbance::High][d as usize],
+            provisional_s: Some(num(1)),
             heading_note: None,
         };
         cal.time = Timestamp((rng.next_u64() >> 12) as i64);
@@ -211,6 +214,9 @@ mod tests {
         }
         if absent() {
             cal.model_misfit_pct = None;
+        }
+        if absent() {
+            cal.provisional_s = None;
         }
         if !absent() {
             cal.heading_note = Some("no declination: set heading.declination_deg or [location]");
