@@ -166,7 +166,7 @@ impl ParkedBias {
 }
 
 /// VQF's magnetometer time constant while the calibration is not trusted, s.
-const CALIBRATING_TAU_MAG_S: f64 = 1.0;
+const CALIBRATING_TAU_MAG_S: f64 = 3.0;
 
 /// Time constant of the mean square heading disagreement, s.
 const DISAGREEMENT_TAU_S: f64 = 1.0;
