@@ -572,12 +572,11 @@ impl Calibrator {
             self.rest_ref = None;
         }
         // a magnitude alone cannot tell the field come back from a change
-        // passing through it: a change from the field at rest is over when
-        // it has not been seen for a while
+        // passing through it (a new hard iron turned with the body crosses
+        // the old magnitude): a change being learned is over when it has
+        // not been seen for a while
         let dist = match &self.challenger {
-            Some(c) if self.rest_armed && flagged == Disturbance::None && c.seen_within(time) => {
-                c.side()
-            }
+            Some(c) if flagged == Disturbance::None && c.seen_within(time) => c.side(),
             _ => flagged,
         };
         self.rest_change = match &self.challenger {
