@@ -26,6 +26,7 @@ mod home;
 pub mod model;
 pub mod noise;
 pub mod relearn;
+mod rest;
 pub mod rls;
 pub mod state;
 pub mod uncertainty;
@@ -275,44 +276,12 @@ pub struct Calibrator {
     /// Before the scale is known: the readings so far, waiting for one to
     /// be confirmed by the next.
     unconfirmed: Vec<Seen>,
-    /// How the body has turned since the scale was set (from the gyro,
-    /// [`Calibrator::turned`]); `None` without a gyro.
-    turned: Option<nalgebra::UnitQuaternion<f64>>,
-    /// The field is judged against its magnitude at rest ([`STILL_TURN_DEG`]).
-    rest_armed: bool,
-    /// The field at rest has been seen steady for [`REST_KNOWN_S`].
-    rest_known: bool,
-    /// Since when, and from which raw reading, it has been steady.
-    rest_steady: Option<(Timestamp, Vector3<f64>)>,
-    /// The largest relative change of the field's magnitude from the
-    /// field at rest while a change found so lasts.
-    rest_change: f64,
-    /// A recent raw reading judged so (counts), when, and how the body
-    /// had turned then.
-    rest_ref: Option<(Timestamp, Vector3<f64>, nalgebra::UnitQuaternion<f64>)>,
+    /// The field at rest, and whether the field is judged against it
+    /// ([`rest`]).
+    rest: rest::AtRest,
 }
 
-/// Until the body has turned this far (degrees) since the scale was set,
-/// and before any fit is determined, once the raw field has been seen
-/// steady at rest ([`REST_KNOWN_S`]), the field's magnitude is judged
-/// against the scale (the magnitude of the first readings): at one
-/// orientation the raw field's magnitude cannot change whatever the
-/// sensor's calibration, so a change is a disturbance (a magnet brought
-/// close). A disturbance found so stays judged so until it is gone.
-pub const STILL_TURN_DEG: f64 = 15.0;
-/// While the body is still and has turned less than this (degrees) since
-/// a reading of the last [`REST_REF_S`], the raw field's direction is
-/// judged against that reading too, not only its magnitude.
-pub const STILL_VECTOR_DEG: f64 = 5.0;
-/// A change from the field at rest this large (relative magnitude) is a
-/// strong field close by: while it lasts nothing is learned from it, even
-/// where its magnitude passes through the old one.
-pub const LARGE_CHANGE: f64 = 0.3;
-/// The field at rest is what it is judged against once the raw field has
-/// stayed within `gate_pct` of one reading this long, s.
-pub const REST_KNOWN_S: f64 = 1.0;
-/// How old the reading the direction is judged against may grow, s.
-pub const REST_REF_S: f64 = 1.0;
+pub use rest::{LARGE_CHANGE, REST_KNOWN_S, REST_REF_S, STILL_TURN_DEG, STILL_VECTOR_DEG};
 
 /// No calibration is published before the samples have reached this many
 /// distinct cells of raw space: nine unknowns need nine different points.
@@ -399,12 +368,7 @@ impl Calibrator {
             home: None,
             status_in_use: MagStatus::Calibrating,
             unconfirmed: Vec::new(),
-            turned: None,
-            rest_armed: false,
-            rest_known: false,
-            rest_steady: None,
-            rest_change: 0.0,
-            rest_ref: None,
+            rest: rest::AtRest::default(),
         }
     }
 
@@ -424,11 +388,7 @@ impl Calibrator {
     /// before the next reading.
     pub fn turned(&mut self, step_deg: &Vector3<f64>) {
         if step_deg.iter().all(|v| v.is_finite()) && self.scale.is_some() {
-            let step = nalgebra::UnitQuaternion::from_scaled_axis(step_deg.map(f64::to_radians));
-            let q = self
-                .turned
-                .get_or_insert_with(nalgebra::UnitQuaternion::identity);
-            *q *= step;
+            self.rest.turned(step_deg);
         }
     }
 
@@ -474,38 +434,29 @@ impl Calibrator {
         // the field is judged against its magnitude at rest
         let change_under_way =
             self.detector.state() != Disturbance::None || self.challenger.is_some();
-        let was_rest_armed = self.rest_armed;
-        // the field at rest is known once it has been seen steady for a while
-        if !self.rest_known && self.scale.is_some() && self.turned.is_some() {
-            match self.rest_steady {
-                Some((t0, r)) if (raw - r).norm() <= self.cfg.gate_pct / 100.0 * r.norm() => {
-                    self.rest_known = time >= t0 && time.secs_since(t0) >= REST_KNOWN_S;
-                }
-                _ => self.rest_steady = Some((time, *raw)),
-            }
-        }
-        // without a gyro, nothing says the body has not turned
-        let turned_deg = self
-            .turned
-            .map_or(f64::INFINITY, |q| q.angle().to_degrees());
-        self.rest_armed = matches!(self.engine, Engine::Als(_))
-            && !self.determined
-            && !self.given
-            && self.rest_known
-            && (turned_deg < STILL_TURN_DEG || self.rest_armed && change_under_way);
-        if was_rest_armed && !self.rest_armed {
+        let eligible = matches!(self.engine, Engine::Als(_)) && !self.determined && !self.given;
+        let left_rest = self.rest.update(
+            raw,
+            time,
+            self.cfg.gate_pct / 100.0,
+            self.scale.is_some(),
+            eligible,
+            change_under_way,
+        );
+        let rest_armed = self.rest.armed();
+        if left_rest {
             // the dip learned at rest was the uncorrected field's
             self.detector = Detector::expecting(self.cfg.expected_dip_deg);
         }
         let ratio = match (before, self.scale) {
             (Some(b), _) => b.norm() / field,
-            (None, Some(s)) if self.rest_armed => raw.norm() / s,
+            (None, Some(s)) if rest_armed => raw.norm() / s,
             _ => f64::NAN,
         };
         // the field at rest, uncorrected, is what the dip is judged on
         // before any calibration is published
         let stand_in = match self.scale {
-            Some(sc) if before.is_none() && self.rest_armed => Some(raw * (field / sc)),
+            Some(sc) if before.is_none() && rest_armed => Some(raw * (field / sc)),
             _ => before,
         };
         let dip = stand_in.and_then(|b| {
@@ -517,7 +468,7 @@ impl Calibrator {
         // one given or restored) ...
         let armed = match self.engine {
             Engine::Rls(_) => self.trusted,
-            Engine::Als(_) => self.trusted || self.given || self.determined || self.rest_armed,
+            Engine::Als(_) => self.trusted || self.given || self.determined || rest_armed,
             Engine::Fixed => true,
         };
         // ... but until the fit is trusted it may itself be what is off:
@@ -525,51 +476,26 @@ impl Calibrator {
         let gating = match self.engine {
             // a change from the field at rest is no part of the sensor's
             // calibration: it is learned on the side
-            Engine::Als(_) => self.trusted || self.given || self.rest_armed,
+            Engine::Als(_) => self.trusted || self.given || rest_armed,
             _ => armed,
         };
         let mut margin = self.disturbance_margin();
-        if self.rest_armed {
+        if rest_armed {
             // the field at one place says what it is there only: a module
             // moved about a room sees it that much apart
             margin.magnitude_pct = margin.magnitude_pct.max(self.cfg.gate_pct);
         }
         let mut flagged = self.detector.update(&margin, armed, ratio, dip);
-        if self.rest_armed {
-            // the body is still (quiet accelerometer) and has hardly
-            // turned: the raw field cannot have moved further than that
-            // turn, on any plausible soft iron, and the margin allow
-            // (against a reading of the last [`REST_REF_S`], so that the
-            // gyro's drift and the room's field elsewhere do not count)
-            let renew = match self.rest_ref {
-                Some((t, _, _)) => {
-                    flagged == Disturbance::None && (time < t || time.secs_since(t) >= REST_REF_S)
-                }
-                None => true,
-            };
-            let now = self
-                .turned
-                .unwrap_or_else(nalgebra::UnitQuaternion::identity);
-            if renew {
-                self.rest_ref = Some((time, *raw, now));
-            }
-            let (r, turn) = self
-                .rest_ref
-                .map_or((*raw, 0.0), |(_, r, q)| (r, q.angle_to(&now)));
-            let allow = margin.magnitude_pct / 100.0 + turn * MAX_AXIS_RATIO;
-            if flagged == Disturbance::None
-                && accel_g.is_some()
-                && turn.to_degrees() < STILL_VECTOR_DEG
-                && (raw - r).norm() > allow * r.norm()
-            {
-                flagged = self.detector.enter(if raw.norm() < r.norm() {
-                    Disturbance::Low
-                } else {
-                    Disturbance::High
-                });
-            }
-        } else {
-            self.rest_ref = None;
+        // at rest, the raw field's direction cannot have moved further than
+        // the body turned
+        if let Some(side) = self.rest.moved(
+            raw,
+            time,
+            flagged == Disturbance::None,
+            accel_g.is_some(),
+            margin.magnitude_pct / 100.0,
+        ) {
+            flagged = self.detector.enter(side);
         }
         // a magnitude alone cannot tell the field come back from a change
         // passing through it (a new hard iron turned with the body crosses
@@ -579,13 +505,7 @@ impl Calibrator {
             Some(c) if flagged == Disturbance::None && c.seen_within(time) => c.side(),
             _ => flagged,
         };
-        self.rest_change = match &self.challenger {
-            Some(_) if self.rest_armed && ratio.is_finite() => {
-                self.rest_change.max((ratio - 1.0).abs())
-            }
-            Some(_) if self.rest_armed => self.rest_change,
-            _ => 0.0,
-        };
+        self.rest.note_change(self.challenger.is_some(), ratio);
         let seen = Seen {
             raw: *raw,
             dist,
@@ -738,11 +658,11 @@ impl Calibrator {
         } = *seen;
         let h = raw / scale;
         let field = self.cfg.field_strength;
-        let rest_armed = self.rest_armed;
+        let rest_armed = self.rest.armed();
         // while a large change from the field at rest lasts, what seems
         // calm may be the change passing through the old magnitude
         let refused = dist != Disturbance::None && gating
-            || self.rest_armed && self.challenger.is_some() && self.rest_change >= LARGE_CHANGE;
+            || self.rest.large_change(self.challenger.is_some());
         match &mut self.engine {
             _ if self.fixed => {}
             Engine::Rls(r) => {
@@ -989,7 +909,7 @@ impl Calibrator {
     /// calibrator vouches for (its fit is trusted, or the calibration was
     /// given or restored); before that the fit itself may be what is off.
     pub fn field_vouched(&self) -> bool {
-        self.fixed || self.given || self.trusted || self.rest_armed
+        self.fixed || self.given || self.trusted || self.rest.armed()
     }
 
     /// The bound "N" promises, 95 %, degrees.
