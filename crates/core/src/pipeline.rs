@@ -320,7 +320,7 @@ impl Pipeline {
         let settling = self.settle.settling(
             status,
             s.time,
-            self.attitude.heading_disagreement_deg(),
+            self.attitude.heading_disagreement(),
             self.calibrator.n_bound_deg(),
         );
         let letter = if settling {

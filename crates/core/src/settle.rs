@@ -10,6 +10,7 @@
 //! stays "C" until that is under half the `N` bound (its 95 % within the
 //! bound); the filter is told the calibration is trusted at once.
 
+use crate::attitude::Disagreement;
 use crate::calib::MagStatus;
 use crate::time::Timestamp;
 
@@ -28,15 +29,13 @@ pub struct Settle {
 
 impl Settle {
     /// Whether the heading at `time` is still settling, for the
-    /// calibrator's `status`, the filter's disagreement with the field
-    /// `disagreement_deg` (RMS: `Some(None)` before a field has reached
-    /// the filter, `None` for a filter without the measure, never settling)
-    /// and the `N` bound.
+    /// calibrator's `status`, the filter's disagreement with the field (a
+    /// filter without the measure never settles) and the `N` bound.
     pub fn settling(
         &mut self,
         status: MagStatus,
         time: Timestamp,
-        disagreement_deg: Option<Option<f64>>,
+        disagreement: Disagreement,
         n_bound_deg: f64,
     ) -> bool {
         let prev = self.prev.replace(status);
@@ -53,13 +52,14 @@ impl Settle {
         let Some(since) = self.since else {
             return false;
         };
-        let Some(measured) = disagreement_deg else {
-            self.since = None;
-            return false;
-        };
-        // no field has reached the filter yet: nothing is anchored
-        let Some(d) = measured.filter(|d| d.is_finite()) else {
-            return true;
+        let d = match disagreement {
+            Disagreement::NoMeasure => {
+                self.since = None;
+                return false;
+            }
+            Disagreement::RmsDeg(d) if d.is_finite() => d,
+            // no field has reached the filter yet: nothing is anchored
+            _ => return true,
         };
         let dt = if time >= since {
             time.secs_since(since)
@@ -78,6 +78,7 @@ impl Settle {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use Disagreement::{NoFieldYet, NoMeasure, RmsDeg};
 
     fn at(s: f64) -> Timestamp {
         Timestamp::from_secs_f64(s)
@@ -86,34 +87,34 @@ mod tests {
     #[test]
     fn a_scattered_field_heading_settles_as_its_mean_does() {
         let mut st = Settle::default();
-        assert!(!st.settling(MagStatus::Calibrating, at(0.0), Some(Some(6.0)), 3.0));
+        assert!(!st.settling(MagStatus::Calibrating, at(0.0), RmsDeg(6.0), 3.0));
         // D = 6°: settled once 6 / √(1 + Δt) ≤ 1.5, Δt ≥ 15 s
-        assert!(st.settling(MagStatus::Normal, at(1.0), Some(Some(6.0)), 3.0));
-        assert!(st.settling(MagStatus::Normal, at(15.0), Some(Some(6.0)), 3.0));
-        assert!(!st.settling(MagStatus::Normal, at(16.0), Some(Some(6.0)), 3.0));
+        assert!(st.settling(MagStatus::Normal, at(1.0), RmsDeg(6.0), 3.0));
+        assert!(st.settling(MagStatus::Normal, at(15.0), RmsDeg(6.0), 3.0));
+        assert!(!st.settling(MagStatus::Normal, at(16.0), RmsDeg(6.0), 3.0));
         // settled stays settled while trusted
-        assert!(!st.settling(MagStatus::Normal, at(17.0), Some(Some(9.0)), 3.0));
+        assert!(!st.settling(MagStatus::Normal, at(17.0), RmsDeg(9.0), 3.0));
     }
 
     #[test]
     fn an_agreeing_field_is_settled_at_once_and_a_disturbance_is_no_new_start() {
         let mut st = Settle::default();
-        assert!(!st.settling(MagStatus::Calibrating, at(0.0), Some(Some(0.3)), 3.0));
-        assert!(!st.settling(MagStatus::Normal, at(1.0), Some(Some(0.3)), 3.0));
-        assert!(!st.settling(MagStatus::Low, at(2.0), Some(Some(8.0)), 3.0));
-        assert!(!st.settling(MagStatus::Normal, at(3.0), Some(Some(8.0)), 3.0));
+        assert!(!st.settling(MagStatus::Calibrating, at(0.0), RmsDeg(0.3), 3.0));
+        assert!(!st.settling(MagStatus::Normal, at(1.0), RmsDeg(0.3), 3.0));
+        assert!(!st.settling(MagStatus::Low, at(2.0), RmsDeg(8.0), 3.0));
+        assert!(!st.settling(MagStatus::Normal, at(3.0), RmsDeg(8.0), 3.0));
         // trusted anew after "C": settling again
-        assert!(!st.settling(MagStatus::Calibrating, at(4.0), Some(Some(8.0)), 3.0));
-        assert!(st.settling(MagStatus::Normal, at(5.0), Some(Some(8.0)), 3.0));
+        assert!(!st.settling(MagStatus::Calibrating, at(4.0), RmsDeg(8.0), 3.0));
+        assert!(st.settling(MagStatus::Normal, at(5.0), RmsDeg(8.0), 3.0));
     }
 
     #[test]
     fn no_field_yet_is_settling_and_a_filter_without_the_measure_never_is() {
         let mut st = Settle::default();
-        assert!(st.settling(MagStatus::Normal, at(0.0), Some(None), 3.0));
-        assert!(!st.settling(MagStatus::Normal, at(0.1), Some(Some(0.2)), 3.0));
+        assert!(st.settling(MagStatus::Normal, at(0.0), NoFieldYet, 3.0));
+        assert!(!st.settling(MagStatus::Normal, at(0.1), RmsDeg(0.2), 3.0));
         let mut st = Settle::default();
-        assert!(!st.settling(MagStatus::Normal, at(0.0), None, 3.0));
-        assert!(!st.settling(MagStatus::Normal, at(0.1), None, 3.0));
+        assert!(!st.settling(MagStatus::Normal, at(0.0), NoMeasure, 3.0));
+        assert!(!st.settling(MagStatus::Normal, at(0.1), NoMeasure, 3.0));
     }
 }

@@ -60,6 +60,17 @@ pub struct Solved {
     pub rot_dpm: Option<f64>,
 }
 
+/// How far the filter's heading strays from the field's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Disagreement {
+    /// The mode has no such measure (`ahrs`, `tilt`).
+    NoMeasure,
+    /// No field has reached the filter yet.
+    NoFieldYet,
+    /// RMS of the field's heading less the filter's, degrees.
+    RmsDeg(f64),
+}
+
 /// The attitude stage of the pipeline: after calibration, before the report.
 #[derive(Clone, Debug)]
 pub struct AttitudeEngine {
@@ -128,13 +139,14 @@ impl AttitudeEngine {
         }
     }
 
-    /// The filter's heading disagreement with the field, degrees:
-    /// `Some(None)` before a field has reached it, `None` for the modes
-    /// without the measure (`ahrs`, `tilt`).
-    pub fn heading_disagreement_deg(&self) -> Option<Option<f64>> {
+    /// The filter's heading disagreement with the field.
+    pub fn heading_disagreement(&self) -> Disagreement {
         match self.cfg.mode {
-            Mode::Vqf => Some(self.vqf.heading_disagreement_deg()),
-            _ => None,
+            Mode::Vqf => match self.vqf.heading_disagreement_deg() {
+                Some(d) => Disagreement::RmsDeg(d),
+                None => Disagreement::NoFieldYet,
+            },
+            _ => Disagreement::NoMeasure,
         }
     }
 
