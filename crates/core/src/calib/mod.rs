@@ -500,9 +500,14 @@ impl Calibrator {
         // a magnitude alone cannot tell the field come back from a change
         // passing through it (a new hard iron turned with the body crosses
         // the old magnitude): a change being learned is over when it has
-        // not been seen for a while
+        // not been seen for a while (a change found at rest, longer)
+        let hold_s = if rest_armed {
+            relearn::STILL_THERE_S
+        } else {
+            relearn::HOLD_S
+        };
         let dist = match &self.challenger {
-            Some(c) if flagged == Disturbance::None && c.seen_within(time) => c.side(),
+            Some(c) if flagged == Disturbance::None && c.flagged_within(time, hold_s) => c.side(),
             _ => flagged,
         };
         self.rest.note_change(self.challenger.is_some(), ratio);

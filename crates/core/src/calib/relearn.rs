@@ -29,6 +29,9 @@ pub const MIN_LASTING_S: f64 = 15.0;
 pub const RESTART_S: f64 = 45.0;
 /// A challenger wins only while the field was flagged this recently, s.
 pub const STILL_THERE_S: f64 = 1.0;
+/// A change being learned stays flagged while it was flagged this
+/// recently, s (the disturbance test's own hold comes first).
+pub const HOLD_S: f64 = 0.5;
 /// Share of the direction bins the challenger's samples must reach, with
 /// its own fit.
 pub const MIN_COVERAGE: f64 = 0.3;
@@ -118,7 +121,12 @@ impl Challenger {
 
     /// Whether the change was flagged within the last [`STILL_THERE_S`].
     pub fn seen_within(&self, time: Timestamp) -> bool {
-        time >= self.last_flagged && time.secs_since(self.last_flagged) <= STILL_THERE_S
+        self.flagged_within(time, STILL_THERE_S)
+    }
+
+    /// Whether the change was flagged within the last `secs`.
+    pub fn flagged_within(&self, time: Timestamp, secs: f64) -> bool {
+        time >= self.last_flagged && time.secs_since(self.last_flagged) <= secs
     }
 
     /// Fits the challenger (once a second, when it learned something new)
