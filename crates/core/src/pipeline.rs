@@ -130,6 +130,8 @@ pub struct Pipeline {
     restore_failure: Option<String>,
     /// Whether the heading has settled on a newly trusted calibration.
     settle: crate::settle::Settle,
+    /// Decimal places of the calibrated field in `ATT`.
+    mag_places: i32,
 }
 
 /// The accelerometer reading if it shows gravity alone, as far as one
@@ -162,6 +164,7 @@ impl Pipeline {
                 (false, Some(at)) => crate::geomag::Declination::model(at),
                 (false, None) => crate::geomag::Declination::Unknown,
             },
+            mag_places: crate::report::att::mag_places(cfg.calibrator.field_strength),
             cfg,
             samples: Vec::new(),
             last_cal: None,
@@ -366,7 +369,7 @@ impl Pipeline {
                 .map(|r| crate::report::round(r, 2));
         }
         if let Some(m) = &mag {
-            att.set_mag(m, self.cfg.calibrator.field_strength);
+            att.set_mag_places(m, self.mag_places);
         }
         if let Some(w) = &s.gyro_dps {
             att.set_gyro_dps(w);

@@ -84,6 +84,11 @@ pub struct Att {
 const DEG: i32 = 3;
 const MS2: i32 = 4;
 
+/// Decimal places that give six significant digits of `field`.
+pub fn mag_places(field: f64) -> i32 {
+    6 - field.abs().log10().floor() as i32
+}
+
 impl Att {
     /// A record with only its time and calibration status.
     pub fn new(device: Arc<str>, time: Timestamp, mag_st: &'static str) -> Att {
@@ -134,7 +139,11 @@ impl Att {
 
     /// Calibrated field, rounded to six significant digits of `field`.
     pub fn set_mag(&mut self, m: &nalgebra::Vector3<f64>, field: f64) {
-        let d = 6 - field.abs().log10().floor() as i32;
+        self.set_mag_places(m, mag_places(field));
+    }
+
+    /// Calibrated field, rounded to `d` places (see [`mag_places`]).
+    pub fn set_mag_places(&mut self, m: &nalgebra::Vector3<f64>, d: i32) {
         self.mag_x = round_opt(Some(m.x), d);
         self.mag_y = round_opt(Some(m.y), d);
         self.mag_z = round_opt(Some(m.z), d);
