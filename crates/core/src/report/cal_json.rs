@@ -4,7 +4,7 @@
 //! [`CalCounters`] does not compile here until it is written.
 
 use super::cal::Cal;
-use super::fast_json::{tail_str, write_str, Tail};
+use super::fast_json::{tail_str, Tail};
 use crate::calib::disturbance::Disturbance;
 use crate::calib::CalCounters;
 
@@ -50,8 +50,7 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>) {
     t.put(b"{\"class\":");
     tail_str(&mut t, out, class);
     t.put(b",\"device\":");
-    t.flush(out);
-    write_str(out, device);
+    tail_str(&mut t, out, device);
     t.put(b",\"time\":");
     t.time(*time);
     t.put(b",\"estimator\":");
