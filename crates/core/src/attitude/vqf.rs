@@ -398,11 +398,15 @@ impl VqfAhrs {
         let bias = Vector3::from(v.f.bias_estimate().0);
         let w = w_m - bias;
         self.run_s += dt;
-        let accel = match &mut self.car {
+        // the 6D attitude after the gyro step, for the car model and the
+        // gyro timing (neither changes it)
+        let car_on = self.car.is_some() && self.run_s > CAR_START_S;
+        let r6 = (car_on || self.cfg.gyro_timing_learn).then(|| rotation(v.f.quat_6d()));
+        let accel = match (&mut self.car, &r6) {
             // the filter's first inclination comes from the accelerometer:
             // the model starts once it has settled
-            Some(car) if self.run_s > CAR_START_S => {
-                let up = rotation(v.f.quat_6d()).transpose() * Vector3::new(0.0, 0.0, G);
+            (Some(car), Some(r6)) if car_on => {
+                let up = r6.transpose() * Vector3::new(0.0, 0.0, G);
                 let force = car.step(&f_ms2, &up, &w, dt, v.f.rest_detected());
                 let bias = self.parked.update(car.parked(), car.stopped(), &w_m, dt);
                 // VQF's own rest detection, where it works, comes first
@@ -422,8 +426,8 @@ impl VqfAhrs {
             v.f.state_mut().rest_t = 0.0;
             v.f.state_mut().rest_detected = false;
         }
-        if self.cfg.gyro_timing_learn {
-            let up = rotation(v.f.quat_6d()).transpose() * Vector3::z();
+        if let Some(r6) = r6.filter(|_| self.cfg.gyro_timing_learn) {
+            let up = r6.transpose() * Vector3::z();
             self.timing.learn(&up, &accel, &w, dt);
         }
         v.f.update_acc([accel.x, accel.y, accel.z]);
@@ -439,7 +443,10 @@ impl VqfAhrs {
             } else {
                 self.cfg.tau_mag_s.min(CALIBRATING_TAU_MAG_S)
             };
-            v.f.set_tau_mag(tau);
+            // its gain is a function of tau alone: made again only when it changes
+            if v.f.params().tau_mag != tau {
+                v.f.set_tau_mag(tau);
+            }
             v.f.update_mag([m.x, m.y, m.z]);
             self.had_mag = true;
         }
