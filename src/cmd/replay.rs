@@ -50,6 +50,9 @@ pub struct Args {
 /// Bytes read from a file at a time.
 const CHUNK: usize = 64 * 1024;
 
+/// Bytes of records gathered before they are written to stdout.
+const OUT_BUF: usize = 64 * 1024;
+
 /// An open input file: the bytes after its header come from `rest` first.
 struct Input {
     file: std::fs::File,
@@ -217,23 +220,34 @@ pub fn run(a: Args) -> Result<(), String> {
         }
     }
     let stdout = std::io::stdout();
-    let mut out = std::io::BufWriter::with_capacity(1 << 16, stdout.lock());
+    let mut out = stdout.lock();
     let mut records = Vec::new();
-    let mut line = Vec::with_capacity(1024);
+    // the lines are written straight into one buffer, handed to stdout
+    // whenever it holds OUT_BUF bytes: no copy of a line or a record
+    let mut buf = Vec::with_capacity(OUT_BUF + 4096);
     let (mut n_att, mut n_rec) = (0u64, 0u64);
     let started = std::time::Instant::now();
-    let mut emit = |records: &mut Vec<headingd_core::report::Record>| -> std::io::Result<()> {
-        for r in records.drain(..) {
-            n_rec += 1;
-            n_att += u64::from(matches!(r, headingd_core::report::Record::Att(_)));
-            line.clear();
-            r.write_json(&mut line);
-            if !a.quiet {
-                out.write_all(&line)?;
+    let mut emit =
+        |records: &mut Vec<headingd_core::report::Record>, end: bool| -> std::io::Result<()> {
+            for r in records.iter() {
+                n_rec += 1;
+                n_att += u64::from(matches!(r, headingd_core::report::Record::Att(_)));
+                r.write_json(&mut buf);
+                if a.quiet {
+                    buf.clear();
+                } else if buf.len() >= OUT_BUF {
+                    out.write_all(&buf)?;
+                    buf.clear();
+                }
             }
-        }
-        Ok(())
-    };
+            records.clear();
+            if end {
+                out.write_all(&buf)?;
+                buf.clear();
+                out.flush()?;
+            }
+            Ok(())
+        };
     let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let mut progress = (a.progress || terminal).then(|| Progress::new(total_bytes, terminal));
     let mut chunk = Vec::with_capacity(CHUNK);
@@ -252,7 +266,7 @@ pub fn run(a: Args) -> Result<(), String> {
             body_bytes += chunk.len() as u64;
             read_bytes += chunk.len() as u64;
             p.push(&chunk, start, &mut records);
-            emit(&mut records).map_err(|e| e.to_string())?;
+            emit(&mut records, false).map_err(|e| e.to_string())?;
             if let Some(pr) = progress.as_mut() {
                 pr.tick(read_bytes, p.counters().samples);
             }
@@ -262,8 +276,7 @@ pub fn run(a: Args) -> Result<(), String> {
         pr.done(read_bytes, p.counters().samples);
     }
     p.finish(&mut records);
-    emit(&mut records).map_err(|e| e.to_string())?;
-    out.flush().map_err(|e| e.to_string())?;
+    emit(&mut records, true).map_err(|e| e.to_string())?;
     if let (Some(path), Some(st)) = (&a.state_file, p.calibration_state()) {
         headingd::statefile::save(path, &st).map_err(|e| format!("{}: {e}", path.display()))?;
     }
