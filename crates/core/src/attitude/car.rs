@@ -115,6 +115,43 @@ pub struct CarModel {
     seen_speed: bool,
     /// How long the model has stood aside, s.
     aside_s: f64,
+    /// The decay factors of the last step's length.
+    decay: Decay,
+}
+
+/// The three decay factors of a step, `exp(−dt/τ)`, made again only when
+/// the step's length changes (a stream's steps are mostly one value).
+#[derive(Clone, Copy, Debug)]
+struct Decay {
+    dt: f64,
+    /// Of the longitudinal acceleration (`accel_tau_s`).
+    accel: f64,
+    /// Of the filter's gravity error (`tilt_tau_s`).
+    tilt: f64,
+    /// Of the recent speed ([`RECENT_S`]).
+    recent: f64,
+}
+
+impl Decay {
+    /// Nothing made yet: NaN throughout, which is also what a NaN step gives.
+    const NONE: Decay = Decay {
+        dt: f64::NAN,
+        accel: f64::NAN,
+        tilt: f64::NAN,
+        recent: f64::NAN,
+    };
+
+    fn of(&mut self, dt: f64, cfg: &CarConfig) -> Decay {
+        if self.dt.to_bits() != dt.to_bits() {
+            *self = Decay {
+                dt,
+                accel: (-dt / cfg.accel_tau_s).exp(),
+                tilt: (-dt / cfg.tilt_tau_s.max(1e-3)).exp(),
+                recent: (-dt / RECENT_S).exp(),
+            };
+        }
+        *self
+    }
 }
 
 /// Parked, as a car's IMU shows it through engine vibration: the rate and
@@ -172,6 +209,7 @@ impl CarModel {
             recent_speed: 0.0,
             seen_speed: false,
             aside_s: 0.0,
+            decay: Decay::NONE,
         }
     }
 
@@ -229,7 +267,7 @@ impl CarModel {
         // hand moving back and forth does
         // (a car braking to a stop from speed, whose speed in the model
         // ran out first, is still a car)
-        self.recent_speed = self.x[0].max(self.recent_speed * (-dt / RECENT_S).exp());
+        self.recent_speed = self.x[0].max(self.recent_speed * self.decay.of(dt, &self.cfg).recent);
         let reversing = if self.x[0] <= 0.0 && self.recent_speed < BRAKING_SPEED && r.x < 0.0 {
             r.x * MAX_MISFIT / MAX_REVERSE
         } else {
@@ -304,8 +342,8 @@ impl CarModel {
     }
 
     fn propagate(&mut self, dt: f64) {
-        let phi = (-dt / self.cfg.accel_tau_s).exp();
-        let phi_b = (-dt / self.cfg.tilt_tau_s.max(1e-3)).exp();
+        let d = self.decay.of(dt, &self.cfg);
+        let (phi, phi_b) = (d.accel, d.tilt);
         let f = Matrix3::new(1.0, dt, 0.0, 0.0, phi, 0.0, 0.0, 0.0, phi_b);
         self.x = f * self.x;
         self.p = f * self.p * f.transpose()
