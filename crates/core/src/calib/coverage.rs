@@ -28,7 +28,13 @@ pub fn bin_of(v: &Vector3<f64>) -> Option<usize> {
 }
 
 /// The centre direction of each bin (unit vectors), for probing a calibration.
+/// Made once (every solve and every tick asks for them).
 pub fn centres() -> [Vector3<f64>; BINS] {
+    static CENTRES: std::sync::OnceLock<[Vector3<f64>; BINS]> = std::sync::OnceLock::new();
+    *CENTRES.get_or_init(make_centres)
+}
+
+fn make_centres() -> [Vector3<f64>; BINS] {
     let mut out = [Vector3::zeros(); BINS];
     let d = 0.5; // tangential offset toward the quadrant's middle
     for (i, slot) in out.iter_mut().enumerate() {
