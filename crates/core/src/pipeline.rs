@@ -264,8 +264,13 @@ impl Pipeline {
             let bias = self.attitude.gyro_bias_dps().unwrap_or_default();
             self.calibrator.turned(&((w - bias) * dt_s));
         }
-        let before = self.calibrator.current().copied();
         let was_determined = self.calibrator.determined();
+        // only the first determined calibration looks back at the one before
+        let before = if was_determined {
+            None
+        } else {
+            self.calibrator.current().copied()
+        };
         let mut mag = s
             .mag_raw
             .and_then(|raw| self.calibrator.update(&raw, level.as_ref(), s.time));
