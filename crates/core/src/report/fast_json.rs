@@ -56,7 +56,6 @@ impl Tail {
     }
 
     /// `v` as serde_json prints it; see [`write_f64`].
-    #[inline]
     pub(crate) fn num(&mut self, v: f64) {
         // serde_json switches to exponent notation below 1e-5
         if v.is_finite() && v.abs() < 1e9 && (v == 0.0 || v.abs() >= 1e-5) {
@@ -66,24 +65,43 @@ impl Tail {
             // exactness check below and takes the general path
             let n = (scaled + 0.5f64.copysign(scaled)) as i64;
             if n as f64 / 1e6 == v {
-                let negative = v.is_sign_negative();
-                if let Some(dst) = self.b.get_mut(self.n..self.n + SHORT) {
-                    self.n += short_decimal(n, negative, dst);
-                } else {
-                    let mut d = [0u8; SHORT];
-                    let len = short_decimal(n, negative, &mut d);
-                    self.put(&d[..len]);
+                // sign, at most 9 integer digits, point, 6 fractional digits
+                let mut d = [0u8; 17];
+                let mut i = 10;
+                let n = n.unsigned_abs();
+                let (mut int, frac) = (n / 1_000_000, (n % 1_000_000) as u32);
+                loop {
+                    i -= 1;
+                    d[i] = b'0' + (int % 10) as u8;
+                    int /= 10;
+                    if int == 0 {
+                        break;
+                    }
                 }
+                if v.is_sign_negative() {
+                    i -= 1;
+                    d[i] = b'-';
+                }
+                d[10] = b'.';
+                let end = if frac == 0 {
+                    d[11] = b'0';
+                    12
+                } else {
+                    // six digits as three pairs, then trailing zeros trimmed
+                    d[11..13].copy_from_slice(&PAIRS[(frac / 10_000) as usize]);
+                    d[13..15].copy_from_slice(&PAIRS[(frac / 100 % 100) as usize]);
+                    d[15..17].copy_from_slice(&PAIRS[(frac % 100) as usize]);
+                    let mut end = 17;
+                    while d[end - 1] == b'0' {
+                        end -= 1;
+                    }
+                    end
+                };
+                self.put(&d[i..end]);
                 return;
             }
         }
-        self.general(v);
-    }
-
-    /// Not a short decimal (or not finite: serde_json's own choice, null).
-    #[cold]
-    #[inline(never)]
-    fn general(&mut self, v: f64) {
+        // not a short decimal (or not finite: serde_json's own choice, null)
         let mut d = [0u8; 32];
         let mut w = &mut d[..];
         if serde_json::to_writer(&mut w, &v).is_ok() {
@@ -195,82 +213,6 @@ pub fn write_f64(out: &mut Vec<u8>, v: f64) {
     t.num(v);
     t.flush(out);
 }
-
-/// Room a short decimal is written into: a sign, at most 9 integer
-/// digits, the point and 6 fractional digits.
-const SHORT: usize = 17;
-
-/// `n` millionths (`negative`: with a minus sign) into the start of `dst`,
-/// trailing fractional zeros trimmed but one (`12.5`, `3.0`); returns the
-/// length. The digits are made right to left in a scratch buffer and moved
-/// as one fixed-size copy, so no variable-length copy is needed.
-#[inline(always)]
-fn short_decimal(n: i64, negative: bool, dst: &mut [u8]) -> usize {
-    // d[i..17]: sign, integer digits ending at 9, the point at 10,
-    // fractional digits at 11..17; SHORT bytes copied from i
-    let mut d = [0u8; 17 + SHORT];
-    let mut i = 10;
-    let n = n.unsigned_abs();
-    let (mut int, frac) = (n / 1_000_000, (n % 1_000_000) as u32);
-    while int >= 100 {
-        i -= 2;
-        d[i..i + 2].copy_from_slice(&PAIRS[(int % 100) as usize]);
-        int /= 100;
-    }
-    if int >= 10 {
-        i -= 2;
-        d[i..i + 2].copy_from_slice(&PAIRS[int as usize]);
-    } else {
-        i -= 1;
-        d[i] = b'0' + int as u8;
-    }
-    if negative {
-        i -= 1;
-        d[i] = b'-';
-    }
-    d[10] = b'.';
-    let end = if frac == 0 {
-        d[11] = b'0';
-        12
-    } else {
-        // six digits as three pairs, then trailing zeros trimmed
-        d[11..13].copy_from_slice(&PAIRS[(frac / 10_000) as usize]);
-        d[13..15].copy_from_slice(&PAIRS[(frac / 100 % 100) as usize]);
-        d[15..17].copy_from_slice(&PAIRS[(frac % 100) as usize]);
-        17 - TRAILING_ZEROS[(frac % 100) as usize] as usize
-            - if frac % 100 == 0 {
-                TRAILING_ZEROS[(frac / 100 % 100) as usize] as usize
-                    + if frac % 10_000 == 0 {
-                        TRAILING_ZEROS[(frac / 10_000) as usize] as usize
-                    } else {
-                        0
-                    }
-            } else {
-                0
-            }
-    };
-    if let (Some(dst), Some(src)) = (dst.get_mut(..SHORT), d.get(i..i + SHORT)) {
-        dst.copy_from_slice(src);
-    }
-    end - i
-}
-
-/// Trailing zeros of "00" to "99" (2 for "00").
-const TRAILING_ZEROS: [u8; 100] = {
-    let mut t = [0u8; 100];
-    let mut i = 0;
-    while i < 100 {
-        t[i] = if i == 0 {
-            2
-        } else if i % 10 == 0 {
-            1
-        } else {
-            0
-        };
-        i += 1;
-    }
-    t
-};
 
 /// "00" to "99".
 const PAIRS: [[u8; 2]; 100] = {
