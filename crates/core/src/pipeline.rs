@@ -130,6 +130,8 @@ pub struct Pipeline {
     restore_failure: Option<String>,
     /// Whether the heading has settled on a newly trusted calibration.
     settle: crate::settle::Settle,
+    /// Decimal places of the calibrated field in `ATT`.
+    mag_places: i32,
 }
 
 /// The accelerometer reading if it shows gravity alone, as far as one
@@ -162,6 +164,7 @@ impl Pipeline {
                 (false, Some(at)) => crate::geomag::Declination::model(at),
                 (false, None) => crate::geomag::Declination::Unknown,
             },
+            mag_places: crate::report::att::mag_places(cfg.calibrator.field_strength),
             cfg,
             samples: Vec::new(),
             last_cal: None,
@@ -261,8 +264,13 @@ impl Pipeline {
             let bias = self.attitude.gyro_bias_dps().unwrap_or_default();
             self.calibrator.turned(&((w - bias) * dt_s));
         }
-        let before = self.calibrator.current().copied();
         let was_determined = self.calibrator.determined();
+        // only the first determined calibration looks back at the one before
+        let before = if was_determined {
+            None
+        } else {
+            self.calibrator.current().copied()
+        };
         let mut mag = s
             .mag_raw
             .and_then(|raw| self.calibrator.update(&raw, level.as_ref(), s.time));
@@ -372,7 +380,7 @@ impl Pipeline {
                 .map(|r| crate::report::round(r, 2));
         }
         if let Some(m) = &mag {
-            att.set_mag(m, self.cfg.calibrator.field_strength);
+            att.set_mag_places(m, self.mag_places);
         }
         if let Some(w) = &s.gyro_dps {
             att.set_gyro_dps(w);

@@ -148,7 +148,9 @@ impl Tail {
     /// `Timestamp`'s Display (ISO 8601, milliseconds) in quotes, without
     /// the formatter machinery; years outside 0..=9999 take the general path.
     pub(crate) fn time(&mut self, t: crate::time::Timestamp) {
-        let ms = crate::time::Timestamp((t.0 as f64 / 1000.0).round() as i64 * 1000);
+        // `Display`'s rounding, bit for bit
+        let ms = super::round_half_away(t.0 as f64 / 1000.0);
+        let ms = crate::time::Timestamp(ms as i64 * 1000);
         let (y, mo, d, h, mi, s, us) = ms.to_civil();
         if !(0..=9999).contains(&y) {
             let text = format!("\"{t}\"");
@@ -231,11 +233,18 @@ fn write_time(out: &mut Vec<u8>, t: crate::time::Timestamp) {
     out.extend_from_slice(&b.b[1..b.n - 1]);
 }
 
+/// Whether `s` is printable ASCII without `"` and `\\`: JSON that needs no
+/// escape. Every byte is tested (no early exit), so the loop is vectorised.
+#[inline]
+fn plain(s: &str) -> bool {
+    s.bytes().fold(true, |ok, b| {
+        ok & (b.wrapping_sub(0x20) < 0x5F) & (b != b'"') & (b != b'\\')
+    })
+}
+
 /// A JSON string: as is when it needs no escape, else through serde_json.
 pub(crate) fn write_str(out: &mut Vec<u8>, s: &str) {
-    if s.bytes()
-        .all(|b| b >= 0x20 && b != b'"' && b != b'\\' && b < 0x7F)
-    {
+    if plain(s) {
         out.push(b'"');
         out.extend_from_slice(s.as_bytes());
         out.push(b'"');
@@ -247,10 +256,7 @@ pub(crate) fn write_str(out: &mut Vec<u8>, s: &str) {
 /// A string known to need no escape (a `&'static str` of the core's own),
 /// into the tail; anything else is flushed and goes through [`write_str`].
 pub(crate) fn tail_str(t: &mut Tail, out: &mut Vec<u8>, s: &str) {
-    if s.len() <= 32
-        && s.bytes()
-            .all(|b| b >= 0x20 && b != b'"' && b != b'\\' && b < 0x7F)
-    {
+    if s.len() <= 32 && plain(s) {
         t.byte(b'"');
         t.put(s.as_bytes());
         t.byte(b'"');
@@ -295,8 +301,7 @@ pub fn write_att(a: &Att, out: &mut Vec<u8>) {
     t.put(b"{\"class\":");
     tail_str(&mut t, out, class);
     t.put(b",\"device\":");
-    t.flush(out);
-    write_str(out, device);
+    tail_str(&mut t, out, device);
     t.put(b",\"time\":");
     t.time(*time);
     t.field(b",\"heading\":", *heading);
