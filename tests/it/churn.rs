@@ -56,7 +56,12 @@ fn ten_thousand_connects_leave_no_descriptor_and_no_memory_behind() {
             .unwrap();
         let (fds1, threads1, rss1) = (fd_count(), thread_count(), rss_bytes());
         writer.finish().unwrap();
-        assert_eq!(fds1, fds0, "descriptors after {CLIENTS} clients");
+        // none left behind (one open at the baseline, such as a state file
+        // being saved, may have closed since)
+        assert!(
+            fds1 <= fds0,
+            "descriptors {fds0} -> {fds1} after {CLIENTS} clients"
+        );
         assert!(threads1 <= threads0, "threads {threads0} -> {threads1}");
         // a leak of even 100 bytes per client would show as 1 MB
         let grew = rss1.saturating_sub(rss0);
