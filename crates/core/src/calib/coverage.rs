@@ -5,6 +5,7 @@
 
 use nalgebra::Vector3;
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 /// Direction bins of the coverage figure.
 pub const BINS: usize = 24;
@@ -65,7 +66,36 @@ fn make_centres() -> [Vector3<f64>; BINS] {
 /// [`MAX_CELLS`] points and is done once a second.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Coverage {
-    cells: HashMap<[i32; 3], (Vector3<f64>, u32)>,
+    cells: HashMap<[i32; 3], (Vector3<f64>, u32), BuildHasherDefault<CellHasher>>,
+}
+
+/// A cell key's hash: a multiply-rotate over its bytes, a few instructions
+/// where the default SipHash takes about two hundred a sample. Nothing
+/// depends on the map's order (the fraction counts bins, the saved rows
+/// are sorted), and the map never holds more than [`MAX_CELLS`].
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CellHasher(u64);
+
+impl Hasher for CellHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(word));
+        }
+    }
+
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+
+    fn write_usize(&mut self, v: usize) {
+        self.write_u64(v as u64);
+    }
+
+    fn finish(&self) -> u64 {
+        self.0
+    }
 }
 
 /// Cell edge in normalised units (the field's radius is about 1).
