@@ -340,20 +340,8 @@ impl Pipeline {
         if let Some(a) = &s.accel_g {
             att.set_accel_g(a);
         }
-        // the attitude holds the field back only when it is flagged against
-        // a calibration vouched for; before that the flag may be the fit's
-        // ... and a field off a kept calibration only where the one in use
-        // (re-learnt, provisional) does not explain it either
-        let for_attitude = match status {
-            MagStatus::Low | MagStatus::High if !self.calibrator.field_vouched() => {
-                MagStatus::Calibrating
-            }
-            MagStatus::Low | MagStatus::High if self.calibrator.provisional_s(s.time).is_some() => {
-                match self.calibrator.status_in_use() {
-                    MagStatus::Normal if held_back => MagStatus::Calibrating,
-                    other => other,
-                }
-            }
+        let for_attitude = match self.calibrator.status_for_attitude() {
+            MagStatus::Normal if held_back => MagStatus::Calibrating,
             other => other,
         };
         if let Some(t) = self.attitude.update(s, mag.as_ref(), for_attitude, dt_s) {

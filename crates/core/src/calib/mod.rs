@@ -541,20 +541,29 @@ impl Calibrator {
             let m = self.misfit_mean.get_or_insert(r);
             *m += MISFIT_WEIGHT * (r - *m);
         }
-        self.status_in_use = match dist {
+        self.status_in_use = self.status_of(dist);
+        self.status = self.status_of(self.reported(dist));
+        body
+    }
+
+    /// `mag_st` for the judgement `dist`.
+    fn status_of(&self, dist: Disturbance) -> MagStatus {
+        match dist {
             Disturbance::Low => MagStatus::Low,
             Disturbance::High => MagStatus::High,
             Disturbance::None if self.trusted => MagStatus::Normal,
             Disturbance::None => MagStatus::Calibrating,
-        };
-        self.status = match (&self.home, self.status_in_use) {
-            (Some(h), MagStatus::Normal | MagStatus::Calibrating) => match h.side() {
-                Disturbance::Low => MagStatus::Low,
-                _ => MagStatus::High,
-            },
-            (_, s) => s,
-        };
-        body
+        }
+    }
+
+    /// The judgement `dist` against the calibration in use as clients are
+    /// told it: a field the re-learnt (provisional) calibration explains is
+    /// still off the kept one.
+    fn reported(&self, dist: Disturbance) -> Disturbance {
+        match (dist, &self.home) {
+            (Disturbance::None, Some(h)) => h.side(),
+            (d, _) => d,
+        }
     }
 
     /// While a re-learnt calibration is provisional: brings the kept one
@@ -602,10 +611,21 @@ impl Calibrator {
         self.home.as_ref().and_then(|h| h.age_s(time))
     }
 
-    /// The status against the calibration in use: what the attitude
-    /// follows (`status` also flags a field off a kept calibration).
+    /// The status against the calibration in use (`status` also flags a
+    /// field off a kept calibration).
     pub fn status_in_use(&self) -> MagStatus {
         self.status_in_use
+    }
+
+    /// The status the attitude follows: the one against the calibration in
+    /// use (`status` also flags a field off a kept calibration), a flag
+    /// counting only against a field the calibrator vouches for (before
+    /// that the flag may be the fit's).
+    pub fn status_for_attitude(&self) -> MagStatus {
+        match self.status_in_use {
+            MagStatus::Low | MagStatus::High if !self.field_vouched() => MagStatus::Calibrating,
+            s => s,
+        }
     }
 
     /// Decides the normalisation scale from the first readings: the
@@ -982,10 +1002,7 @@ impl Calibrator {
             model_misfit: self.misfit,
             misfit_floor: self.misfit_floor,
             noise_counts: self.noise_var().map(|v| v.map(f64::sqrt)),
-            disturbance: match (self.detector.state(), &self.home) {
-                (Disturbance::None, Some(h)) => h.side(),
-                (d, _) => d,
-            },
+            disturbance: self.reported(self.detector.state()),
         }
     }
 

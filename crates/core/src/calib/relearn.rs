@@ -119,11 +119,6 @@ impl Challenger {
         }
     }
 
-    /// Whether the change was flagged within the last [`STILL_THERE_S`].
-    pub fn seen_within(&self, time: Timestamp) -> bool {
-        self.flagged_within(time, STILL_THERE_S)
-    }
-
     /// Whether the change was flagged within the last `secs`.
     pub fn flagged_within(&self, time: Timestamp, secs: f64) -> bool {
         time >= self.last_flagged && time.secs_since(self.last_flagged) <= secs
@@ -146,8 +141,7 @@ impl Challenger {
             || time < self.started
             || time.secs_since(self.started) < MIN_LASTING_S
             // the change must still be there
-            || time < self.last_flagged
-            || time.secs_since(self.last_flagged) > STILL_THERE_S
+            || !self.flagged_within(time, STILL_THERE_S)
             || self.coverage.points() < super::MIN_POINTS
         {
             return None;
