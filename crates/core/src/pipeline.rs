@@ -323,20 +323,7 @@ impl Pipeline {
             };
             (&levelled, mag.map(|m| l.apply(&m)))
         };
-        // "N" once the heading re-anchored on a newly trusted calibration
-        // has settled (the filter is told at once, below)
-        let settling = self.settle.settling(
-            status,
-            s.time,
-            self.attitude.heading_disagreement(),
-            self.calibrator.n_bound_deg(),
-        );
-        let letter = if settling {
-            MagStatus::Calibrating.letter()
-        } else {
-            status.letter()
-        };
-        let mut att = Att::new(self.cfg.device.clone(), s.time, letter);
+        let mut att = Att::new(self.cfg.device.clone(), s.time, status.letter());
         if let Some(a) = &s.accel_g {
             att.set_accel_g(a);
         }
@@ -366,6 +353,16 @@ impl Pipeline {
                 .rot_dpm
                 .filter(|r| r.is_finite())
                 .map(|r| crate::report::round(r, 2));
+        }
+        // "N" once the heading moved onto a newly trusted calibration has
+        // settled (the filter was told at once, above)
+        if self.settle.settling(
+            status,
+            s.time,
+            self.attitude.heading_disagreement(),
+            self.calibrator.n_bound_deg(),
+        ) {
+            att.mag_st = MagStatus::Calibrating.letter();
         }
         if let Some(m) = &mag {
             att.set_mag_places(m, self.mag_places);

@@ -1,14 +1,15 @@
 //! Whether the heading has settled on a newly trusted calibration.
 //!
-//! When the calibration becomes trusted the attitude filter re-anchors its
-//! heading on the field's: what it serves is then, in effect, the mean of
-//! the field's headings since. That mean is only as good as their spread
-//! allows: with `D` the RMS disagreement between the field's heading and
+//! When the calibration becomes trusted the attitude filter moves its
+//! heading onto the field's: what it serves is then, in effect, the mean of
+//! the field's headings since, less what it has still to turn while it is
+//! being moved. That mean is only as good as their spread allows: with `D` the RMS disagreement between the field's heading and
 //! the filter's (over about [`CORRELATION_S`], the time the disagreement
 //! takes to change), the mean of `1 + Δt / CORRELATION_S` independent
 //! stretches is off by about `D / √(1 + Δt / CORRELATION_S)`. The status
-//! stays "C" until that is under half the `N` bound (its 95 % within the
-//! bound); the filter is told the calibration is trusted at once.
+//! stays "C" until that, with what is left to turn, is under half the `N`
+//! bound (its 95 % within the bound); the filter is told the calibration
+//! is trusted at once.
 
 use crate::attitude::Disagreement;
 use crate::calib::MagStatus;
@@ -49,15 +50,24 @@ impl Settle {
         if prev.is_none() || prev == Some(MagStatus::Calibrating) {
             self.since = Some(time);
         }
+        // a filter that had not been trusted before the disturbance is
+        // moved onto the calibration after it
+        if matches!(disagreement, Disagreement::Aligning { .. }) && self.since.is_none() {
+            self.since = Some(time);
+        }
         let Some(since) = self.since else {
             return false;
         };
-        let d = match disagreement {
+        let (d, left) = match disagreement {
             Disagreement::NoMeasure => {
                 self.since = None;
                 return false;
             }
-            Disagreement::RmsDeg(d) if d.is_finite() => d,
+            Disagreement::RmsDeg(d) if d.is_finite() => (d, 0.0),
+            Disagreement::Aligning {
+                rms_deg: Some(d),
+                left_deg,
+            } if d.is_finite() && left_deg.is_finite() => (d, left_deg.abs()),
             // no field has reached the filter yet: nothing is anchored
             _ => return true,
         };
@@ -66,7 +76,8 @@ impl Settle {
         } else {
             0.0
         };
-        let spread = d / (1.0 + dt / CORRELATION_S).sqrt();
+        // the mean's error, and what the filter has still to turn to reach it
+        let spread = d / (1.0 + dt / CORRELATION_S).sqrt() + left;
         if 2.0 * spread <= n_bound_deg {
             self.since = None;
             return false;
@@ -106,6 +117,33 @@ mod tests {
         // trusted anew after "C": settling again
         assert!(!st.settling(MagStatus::Calibrating, at(4.0), RmsDeg(8.0), 3.0));
         assert!(st.settling(MagStatus::Normal, at(5.0), RmsDeg(8.0), 3.0));
+    }
+
+    #[test]
+    fn a_heading_still_being_turned_is_settling_until_little_is_left() {
+        let mut st = Settle::default();
+        let aligning = |left_deg| Disagreement::Aligning {
+            rms_deg: Some(0.5),
+            left_deg,
+        };
+        assert!(!st.settling(MagStatus::Calibrating, at(0.0), RmsDeg(0.5), 3.0));
+        assert!(st.settling(MagStatus::Normal, at(0.1), aligning(-8.0), 3.0));
+        assert!(st.settling(MagStatus::Normal, at(4.0), aligning(1.4), 3.0));
+        // 0.5 / √(1 + 4.5) + 1.0 ≤ 1.5
+        assert!(!st.settling(MagStatus::Normal, at(4.5), aligning(-1.0), 3.0));
+        // trusted after a disturbance that followed "C": the filter is
+        // moved onto the calibration then, and settles as from "C"
+        let mut st = Settle::default();
+        assert!(!st.settling(MagStatus::Calibrating, at(0.0), RmsDeg(0.5), 3.0));
+        assert!(!st.settling(MagStatus::Low, at(0.5), RmsDeg(0.5), 3.0));
+        assert!(st.settling(MagStatus::Normal, at(1.0), aligning(-8.0), 3.0));
+        assert!(!st.settling(MagStatus::Normal, at(5.5), aligning(-1.0), 3.0));
+        let mut st = Settle::default();
+        let unmeasured = Disagreement::Aligning {
+            rms_deg: None,
+            left_deg: 0.0,
+        };
+        assert!(st.settling(MagStatus::Normal, at(0.0), unmeasured, 3.0));
     }
 
     #[test]

@@ -5,6 +5,7 @@
 //! pitch is positive nose up; roll is positive right side down.
 
 pub mod ahrs;
+pub mod align;
 pub mod car;
 pub mod tilt;
 pub mod vqf;
@@ -69,6 +70,13 @@ pub enum Disagreement {
     NoFieldYet,
     /// RMS of the field's heading less the filter's, degrees.
     RmsDeg(f64),
+    /// The heading is being moved onto a newly trusted calibration's.
+    Aligning {
+        /// RMS as above; `None` before it has been measured.
+        rms_deg: Option<f64>,
+        /// Still to be turned, degrees (from the difference seen so far).
+        left_deg: f64,
+    },
 }
 
 /// The attitude stage of the pipeline: after calibration, before the report.
@@ -142,9 +150,13 @@ impl AttitudeEngine {
     /// The filter's heading disagreement with the field.
     pub fn heading_disagreement(&self) -> Disagreement {
         match self.cfg.mode {
-            Mode::Vqf => match self.vqf.heading_disagreement_deg() {
-                Some(d) => Disagreement::RmsDeg(d),
-                None => Disagreement::NoFieldYet,
+            Mode::Vqf => match (
+                self.vqf.align_left_deg(),
+                self.vqf.heading_disagreement_deg(),
+            ) {
+                (Some(left_deg), rms_deg) => Disagreement::Aligning { rms_deg, left_deg },
+                (None, Some(d)) => Disagreement::RmsDeg(d),
+                (None, None) => Disagreement::NoFieldYet,
             },
             _ => Disagreement::NoMeasure,
         }

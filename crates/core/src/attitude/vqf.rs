@@ -16,6 +16,7 @@
 //! it does not. Time steps come from sample times, never the clock.
 
 use super::ahrs::{Input, Vehicle};
+use super::align::Align;
 use super::car::{CarConfig, CarModel};
 use super::tilt::{heading_deg, Attitude};
 use crate::geometry::{angle_diff_deg, heading_pitch_roll_deg};
@@ -112,6 +113,8 @@ pub struct VqfAhrs {
     /// Heading rate, °/s clockwise, of the last step.
     rate_dps: f64,
     was_trusted: bool,
+    /// The filter's heading being moved onto a newly trusted calibration's.
+    align: Option<Align>,
     /// Mean square of the field's heading less the filter's, deg², over
     /// about [`DISAGREEMENT_TAU_S`].
     disagree_sq: Option<f64>,
@@ -275,6 +278,7 @@ impl VqfAhrs {
             start_bias: None,
             rate_dps: 0.0,
             was_trusted: false,
+            align: None,
             disagree_sq: None,
             disagree_s: 0.0,
             had_mag: false,
@@ -326,9 +330,7 @@ impl VqfAhrs {
             .as_mut()
             .filter(|_| self.had_mag && deg.is_finite())
         {
-            // VQF's heading offset turns counter-clockwise about up
-            let d = v.f.state().delta - deg.to_radians();
-            v.f.state_mut().delta = (d + PI).rem_euclid(2.0 * PI) - PI;
+            turn_clockwise(&mut v.f, deg);
         }
     }
 
@@ -340,6 +342,12 @@ impl VqfAhrs {
     /// Whether the car model is in use now.
     pub fn car_active(&self) -> bool {
         self.car.as_ref().is_some_and(CarModel::active)
+    }
+
+    /// While the heading is being moved onto a newly trusted calibration's
+    /// ([`Align`]), what is still to be turned, degrees clockwise.
+    pub fn align_left_deg(&self) -> Option<f64> {
+        self.align.as_ref().map(Align::left_deg)
     }
 
     /// RMS of the field's heading (levelled with the filter's tilt) less
@@ -432,9 +440,10 @@ impl VqfAhrs {
         }
         v.f.update_acc([accel.x, accel.y, accel.z]);
         if let Some(m) = inp.mag.filter(|m| m.iter().all(|x| x.is_finite())) {
-            if inp.mag_trusted && !self.was_trusted {
-                // converge to the newly trusted calibration's heading at once
-                v.f.state_mut().k_mag_init = 1.0;
+            if !inp.mag_trusted {
+                self.align = None;
+            } else if !self.was_trusted && self.had_mag {
+                self.align = Some(Align::default());
             }
             // a calibration still being learned changes under the heading:
             // follow it closely until it is trusted, then smooth
@@ -447,7 +456,22 @@ impl VqfAhrs {
             if v.f.params().tau_mag != tau {
                 v.f.set_tau_mag(tau);
             }
-            v.f.update_mag([m.x, m.y, m.z]);
+            match self.align.as_mut() {
+                // the filter rides the gyro, turned towards the field
+                Some(a) => {
+                    let r = rotation(v.f.quat_9d());
+                    let up = r.transpose() * Vector3::z();
+                    let diff = heading_deg(&up, m).map_or(f64::NAN, |(hm, _)| {
+                        angle_diff_deg(hm, heading_pitch_roll_deg(&r).0)
+                    });
+                    let (turn, done) = a.step(diff, dt);
+                    turn_clockwise(&mut v.f, turn);
+                    if done {
+                        self.align = None;
+                    }
+                }
+                None => v.f.update_mag([m.x, m.y, m.z]),
+            }
             self.had_mag = true;
         }
         // a field withheld (flagged disturbed) leaves the trust as it was:
@@ -475,6 +499,13 @@ impl VqfAhrs {
             dip_deg: dip,
         })
     }
+}
+
+/// Turns VQF's heading `deg` clockwise.
+fn turn_clockwise(f: &mut vqf_rs::VQF, deg: f64) {
+    // VQF's heading offset turns counter-clockwise about up
+    let d = f.state().delta - deg.to_radians();
+    f.state_mut().delta = (d + PI).rem_euclid(2.0 * PI) - PI;
 }
 
 /// VQF's quaternion (body → its earth frame: east-north-up for 9D) as a
