@@ -21,8 +21,10 @@ pub(crate) struct Tail {
 
 /// Room for every field written between two flushes: a key is at most 24
 /// bytes, a number at most 25 (serde_json's longest f64, or 17 on the fast
-/// path), and no run holds more than 20 fields. `put` refuses rather than
-/// overflows.
+/// path), and no run holds more than 20 fields (the longest, an `ATT` line
+/// with every field, reaches about 830 bytes). The fast paths of numbers and
+/// times need [`WINDOW`] bytes free past the end; they, like `put`, refuse
+/// rather than overflow.
 const TAIL: usize = 1024;
 
 impl Tail {
@@ -55,53 +57,32 @@ impl Tail {
         self.n = 0;
     }
 
-    /// `v` as serde_json prints it; see [`write_f64`].
+    /// `v` as serde_json prints it; see [`write_f64`]. Inlined, so the
+    /// length stays in a register across a record's fields.
+    #[inline(always)]
     pub(crate) fn num(&mut self, v: f64) {
-        // serde_json switches to exponent notation below 1e-5
-        if v.is_finite() && v.abs() < 1e9 && (v == 0.0 || v.abs() >= 1e-5) {
-            let scaled = v * 1e6;
-            // nearest integer, half away from zero, without libm's round (a
-            // software routine on baseline x86_64); a wrong pick fails the
-            // exactness check below and takes the general path
-            let n = (scaled + 0.5f64.copysign(scaled)) as i64;
-            if n as f64 / 1e6 == v {
-                // sign, at most 9 integer digits, point, 6 fractional digits
-                let mut d = [0u8; 17];
-                let mut i = 10;
-                let n = n.unsigned_abs();
-                let (mut int, frac) = (n / 1_000_000, (n % 1_000_000) as u32);
-                loop {
-                    i -= 1;
-                    d[i] = b'0' + (int % 10) as u8;
-                    int /= 10;
-                    if int == 0 {
-                        break;
-                    }
+        match micros(v) {
+            // digits go straight into the buffer (a window that cannot be
+            // had near its end, never reached by a record, refuses as `put`)
+            Some(micros) => {
+                let neg = v.is_sign_negative();
+                if let Some(dst) = self
+                    .b
+                    .get_mut(self.n..self.n + WINDOW)
+                    .and_then(|w| <&mut [u8; WINDOW]>::try_from(w).ok())
+                {
+                    self.n += decimal(dst, neg, micros);
                 }
-                if v.is_sign_negative() {
-                    i -= 1;
-                    d[i] = b'-';
-                }
-                d[10] = b'.';
-                let end = if frac == 0 {
-                    d[11] = b'0';
-                    12
-                } else {
-                    // six digits as three pairs, then trailing zeros trimmed
-                    d[11..13].copy_from_slice(&PAIRS[(frac / 10_000) as usize]);
-                    d[13..15].copy_from_slice(&PAIRS[(frac / 100 % 100) as usize]);
-                    d[15..17].copy_from_slice(&PAIRS[(frac % 100) as usize]);
-                    let mut end = 17;
-                    while d[end - 1] == b'0' {
-                        end -= 1;
-                    }
-                    end
-                };
-                self.put(&d[i..end]);
-                return;
             }
+            None => self.general(v),
         }
-        // not a short decimal (or not finite: serde_json's own choice, null)
+    }
+
+    /// `v` through serde_json's own formatter: not a short decimal, or not
+    /// finite (serde_json's choice then is `null`).
+    #[cold]
+    #[inline(never)]
+    fn general(&mut self, v: f64) {
         let mut d = [0u8; 32];
         let mut w = &mut d[..];
         if serde_json::to_writer(&mut w, &v).is_ok() {
@@ -146,58 +127,71 @@ impl Tail {
     }
 
     /// `Timestamp`'s Display (ISO 8601, milliseconds) in quotes, without
-    /// the formatter machinery; years outside 0..=9999 take the general path.
+    /// the formatter machinery: from integers for times from 1970 to 2255,
+    /// where they round as `Display`'s floating-point division does;
+    /// anything else through `Display` itself.
+    #[inline(always)]
     pub(crate) fn time(&mut self, t: crate::time::Timestamp) {
-        // `Display`'s rounding, bit for bit
-        let ms = super::round_half_away(t.0 as f64 / 1000.0);
-        let ms = crate::time::Timestamp(ms as i64 * 1000);
-        let (y, mo, d, h, mi, s, us) = ms.to_civil();
-        if !(0..=9999).contains(&y) {
-            let text = format!("\"{t}\"");
-            self.put(text.as_bytes());
-            return;
+        let window = self
+            .b
+            .get_mut(self.n..self.n + WINDOW)
+            .and_then(|w| <&mut [u8; WINDOW]>::try_from(w).ok());
+        match (window, u64::try_from(t.0)) {
+            (Some(dst), Ok(us)) if us < EXACT_US => {
+                iso_time(dst, us);
+                self.n += 26;
+            }
+            _ => self.general_time(t),
         }
-        let two = |v: u32| [b'0' + (v / 10) as u8, b'0' + (v % 10) as u8];
-        let y = y as u32;
-        let ms = us / 1000;
-        let (yh, yl, mo, d, h, mi, s) = (
-            two(y / 100),
-            two(y % 100),
-            two(mo),
-            two(d),
-            two(h),
-            two(mi),
-            two(s),
-        );
-        self.put(&[
-            b'"',
-            yh[0],
-            yh[1],
-            yl[0],
-            yl[1],
-            b'-',
-            mo[0],
-            mo[1],
-            b'-',
-            d[0],
-            d[1],
-            b'T',
-            h[0],
-            h[1],
-            b':',
-            mi[0],
-            mi[1],
-            b':',
-            s[0],
-            s[1],
-            b'.',
-            b'0' + (ms / 100) as u8,
-            b'0' + (ms / 10 % 10) as u8,
-            b'0' + (ms % 10) as u8,
-            b'Z',
-            b'"',
-        ]);
     }
+
+    #[cold]
+    #[inline(never)]
+    fn general_time(&mut self, t: crate::time::Timestamp) {
+        let text = format!("\"{t}\"");
+        self.put(text.as_bytes());
+    }
+}
+
+/// Below 2⁵³ µs (the year 2255) a time's microseconds are exact as f64 and
+/// `us / 1000.0` is within 2⁻¹⁰ ms of the true quotient, closer than any
+/// quotient of an integer by 1000 comes to a half millisecond without
+/// being one: `Display`'s `round(us / 1000.0)` is `(us + 500) / 1000`.
+const EXACT_US: u64 = 1 << 53;
+
+/// `"YYYY-MM-DDThh:mm:ss.mmmZ"` (26 bytes, quotes included) of `us`
+/// microseconds after the epoch (below [`EXACT_US`]) into `dst`, as eight-
+/// byte stores each of which overwrites only the scratch the one before
+/// left.
+#[inline(always)]
+fn iso_time(dst: &mut [u8; WINDOW], us: u64) {
+    let ms_total = (us + 500) / 1000;
+    let secs = ms_total / 1000;
+    let ms = (ms_total % 1000) as usize;
+    let sod = (secs % 86_400) as u32;
+    let (y, mo, d) = crate::time::civil_from_days((secs / 86_400) as i64);
+    // every field is in range here: y in 1970..=2255, the rest by construction
+    let two = |v: u32| u64::from(DIGITS3[v as usize % 1000] >> 8);
+    let y = y as u32;
+    let year =
+        u64::from(DIGITS3[(y / 10) as usize % 1000]) | u64::from(b'0' + (y % 10) as u8) << 24;
+    let c = |b: u8| u64::from(b);
+    store(dst, 0, c(b'"') | year << 8 | c(b'-') << 40 | two(mo) << 48);
+    store(
+        dst,
+        8,
+        c(b'-') | two(d) << 8 | c(b'T') << 24 | two(sod / 3600) << 32 | c(b':') << 48,
+    );
+    store(
+        dst,
+        15,
+        two(sod / 60 % 60) | c(b':') << 16 | two(sod % 60) << 24 | c(b'.') << 40,
+    );
+    store(
+        dst,
+        21,
+        u64::from(DIGITS3[ms % 1000]) | c(b'Z') << 24 | c(b'"') << 32,
+    );
 }
 
 /// Appends `v` as serde_json would print it (shortest round-trip form).
@@ -214,12 +208,105 @@ pub fn write_f64(out: &mut Vec<u8>, v: f64) {
     t.flush(out);
 }
 
-/// "00" to "99".
-const PAIRS: [[u8; 2]; 100] = {
-    let mut t = [[0u8; 2]; 100];
+/// `|v| · 10⁶` when `v` takes the fast path of [`write_f64`]: finite, zero
+/// or in [1e-5, 1e9) in magnitude, and `n / 10⁶` rounded is `|v|` for the
+/// integer `n` nearest `|v| · 10⁶`.
+#[inline(always)]
+fn micros(v: f64) -> Option<u64> {
+    let a = v.abs();
+    // serde_json switches to exponent notation below 1e-5; NaN fails here
+    if !(a < 1e9 && (a == 0.0 || a >= 1e-5)) {
+        return None;
+    }
+    // nearest integer, half away from zero, without libm's round (a
+    // software routine on baseline x86_64); a wrong pick fails the
+    // exactness check and takes the general path. The division is the
+    // cheapest exact test measured (an integer comparison of the scaled
+    // significands costs more).
+    let n = (a * 1e6 + 0.5) as i64;
+    (n as f64 / 1e6 == a).then_some(n as u64)
+}
+
+/// The widest number [`decimal`] writes (17 bytes) plus the slack of its
+/// whole-word stores.
+const WINDOW: usize = 32;
+
+/// `-` if `neg`, then `micros / 10⁶` (below 10¹⁵) with its integer part and
+/// one to six decimals, trailing zeros trimmed (`12.5`, `-0.0`, `3.0`),
+/// into `dst`; the bytes written. Digits come three at a time from
+/// [`DIGITS3`] and are stored as whole words; bytes past the returned
+/// length are scratch.
+#[inline(always)]
+fn decimal(dst: &mut [u8; WINDOW], neg: bool, micros: u64) -> usize {
+    dst[0] = b'-';
+    let mut p = usize::from(neg);
+    let int = micros / 1_000_000;
+    let frac = (micros % 1_000_000) as u32;
+    if int < 1000 {
+        p = leading3(dst, p, int as u32);
+    } else if int < 1_000_000 {
+        p = leading3(dst, p, int as u32 / 1000);
+        store(dst, p, u64::from(DIGITS3[(int % 1000) as usize]));
+        p += 3;
+    } else {
+        p = long_int(dst, p, int);
+    }
+    let w = u64::from(DIGITS3[(frac / 1000) as usize])
+        | (u64::from(DIGITS3[(frac % 1000) as usize]) << 24);
+    // trailing '0's are the high bytes of the six that xor to zero; at
+    // least one decimal stays
+    let zeros = (((w ^ 0x3030_3030_3030) << 16).leading_zeros() / 8).min(5) as usize;
+    store(dst, p, u64::from(b'.') | (w << 8));
+    p + 7 - zeros
+}
+
+/// `x` (below 1000) without leading zeros at `p`; the position after it.
+#[inline(always)]
+fn leading3(dst: &mut [u8; WINDOW], p: usize, x: u32) -> usize {
+    let len = 1 + usize::from(x >= 10) + usize::from(x >= 100);
+    store(dst, p, u64::from(DIGITS3[x as usize] >> (8 * (3 - len))));
+    p + len
+}
+
+/// An integer part of a million or more (below 10⁹), digit by digit.
+#[cold]
+#[inline(never)]
+fn long_int(dst: &mut [u8; WINDOW], p: usize, mut int: u64) -> usize {
+    let mut d = [0u8; 20];
+    let mut i = d.len();
+    loop {
+        i -= 1;
+        d[i] = b'0' + (int % 10) as u8;
+        int /= 10;
+        if int == 0 {
+            break;
+        }
+    }
+    let len = d.len() - i;
+    if let Some(w) = dst.get_mut(p..p + len) {
+        w.copy_from_slice(&d[i..]);
+    }
+    p + len
+}
+
+/// The low bytes of `word` at `at` (eight bytes stored, the window's slack
+/// taking what lies past the number).
+#[inline(always)]
+fn store(dst: &mut [u8; WINDOW], at: usize, word: u64) {
+    if let Some(d) = dst.get_mut(at..at + 8) {
+        d.copy_from_slice(&word.to_le_bytes());
+    }
+}
+
+/// "000" to "999" as ASCII, the first digit in the lowest byte.
+static DIGITS3: [u32; 1000] = {
+    let mut t = [0u32; 1000];
     let mut i = 0;
-    while i < 100 {
-        t[i] = [b'0' + (i / 10) as u8, b'0' + (i % 10) as u8];
+    while i < 1000 {
+        let d = [i / 100, i / 10 % 10, i % 10];
+        t[i] = (b'0' as u32 + d[0] as u32)
+            | ((b'0' as u32 + d[1] as u32) << 8)
+            | ((b'0' as u32 + d[2] as u32) << 16);
         i += 1;
     }
     t
@@ -377,6 +464,219 @@ mod tests {
             assert_eq!(fast_f64(r), serde_f64(r), "{r:e} ({x:e} to {d} places)");
             assert_eq!(fast_f64(x), serde_f64(x), "{x:e}");
         }
+    }
+
+    /// The next double up in magnitude (`f64::next_up` for positives).
+    fn next_out(v: f64) -> f64 {
+        f64::from_bits(v.to_bits() + 1)
+    }
+
+    /// The next double down in magnitude.
+    fn next_in(v: f64) -> f64 {
+        f64::from_bits(v.to_bits() - 1)
+    }
+
+    #[test]
+    fn fast_path_edges_are_serde_jsons() {
+        let mut vals = vec![
+            1e-5,
+            0.00001,
+            0.000011,
+            9.99999e-6,
+            1e9,
+            999_999_999.0,
+            999_999_999.5,
+            999_999_999.999999,
+            999_999_999.999_99,
+            123_456_789.123456,
+            1_000_000.0,
+            999_999.999999,
+            999.999999,
+            1000.000001,
+            0.000999,
+            0.001,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        for edge in [1e-5, 1e9, 1e3, 1e6, 1.0] {
+            vals.extend([next_in(edge), next_out(edge)]);
+        }
+        for v in vals.clone() {
+            vals.push(-v);
+        }
+        for v in vals {
+            assert_eq!(fast_f64(v), serde_f64(v), "{v:e}");
+        }
+        assert_eq!(fast_f64(-0.0), "-0.0");
+        assert_eq!(fast_f64(0.0), "0.0");
+        assert_eq!(fast_f64(f64::NAN), "null");
+    }
+
+    #[test]
+    fn short_decimals_take_the_fast_path_and_print_as_serde_json() {
+        let mut rng = Rng::new(21);
+        for i in 0..300_000u64 {
+            // 0 to 6 decimals, integer parts of 1 to 9 digits
+            let places = (i % 7) as i32;
+            let int_digits = (i / 7 % 9) as i32 + 1;
+            let scale = 10f64.powi(places);
+            let n = rng.next_u64() % (10u64.pow((int_digits + places) as u32));
+            let mut v = n as f64 / scale;
+            if rng.next_u64() % 2 == 0 {
+                v = -v;
+            }
+            if v.abs() >= 1e-5 || v == 0.0 {
+                assert!(micros(v).is_some(), "{v:e} not on the fast path");
+            }
+            assert_eq!(fast_f64(v), serde_f64(v), "{v:e}");
+        }
+    }
+
+    #[test]
+    fn integers_print_as_serde_json() {
+        let mut rng = Rng::new(22);
+        for i in 0..100_000u64 {
+            let n = rng.next_u64() >> (i % 64);
+            for v in [n as f64, -(n as f64), (i as f64)] {
+                assert_eq!(fast_f64(v), serde_f64(v), "{v:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn random_doubles_print_as_serde_json() {
+        let mut rng = Rng::new(23);
+        for _ in 0..200_000 {
+            // any bit pattern (mostly the general path) ...
+            let bits = f64::from_bits(rng.next_u64());
+            // ... and any magnitude from 1e-8 to 1e11, both signs
+            let wide = 10f64.powf(rng.uniform() * 19.0 - 8.0)
+                * if rng.next_u64() % 2 == 0 { 1.0 } else { -1.0 };
+            for v in [bits, wide] {
+                assert_eq!(fast_f64(v), serde_f64(v), "{v:e}");
+            }
+        }
+    }
+
+    fn fast_time(t: Timestamp) -> String {
+        let mut out = Vec::new();
+        write_time(&mut out, t);
+        String::from_utf8(out).unwrap()
+    }
+
+    #[test]
+    fn times_from_1970_to_2255_are_printed_as_display_prints_them() {
+        let mut rng = Rng::new(12);
+        for i in 0..300_000u64 {
+            // up to a little past 2⁵³ µs (mid-2255), where the general path
+            // takes over; every third one on a half millisecond or next to it
+            let mut us = rng.next_u64() % (EXACT_US + EXACT_US / 64);
+            if i % 3 == 0 {
+                us = us / 1000 * 1000 + 499 + i / 3 % 3;
+            }
+            let t = Timestamp(us as i64);
+            assert_eq!(fast_time(t), t.to_string(), "{us}");
+        }
+    }
+
+    #[test]
+    fn times_rounding_across_second_day_and_year_are_displays() {
+        let at = |y, mo, d, h, mi, s, ms| Timestamp::from_civil(y, mo, d, h, mi, s, ms).unwrap().0;
+        let cases = [
+            (0, "1970-01-01T00:00:00.000Z"),
+            (499, "1970-01-01T00:00:00.000Z"),
+            (500, "1970-01-01T00:00:00.001Z"),
+            (999_499, "1970-01-01T00:00:00.999Z"),
+            (999_500, "1970-01-01T00:00:01.000Z"),
+            (
+                at(1970, 1, 1, 23, 59, 59, 999) + 500,
+                "1970-01-02T00:00:00.000Z",
+            ),
+            (
+                at(1999, 12, 31, 23, 59, 59, 999) + 500,
+                "2000-01-01T00:00:00.000Z",
+            ),
+            (
+                at(1999, 12, 31, 23, 59, 59, 999) + 499,
+                "1999-12-31T23:59:59.999Z",
+            ),
+            (
+                at(2000, 2, 28, 23, 59, 59, 999) + 600,
+                "2000-02-29T00:00:00.000Z",
+            ),
+            (
+                at(2100, 2, 28, 23, 59, 59, 999) + 600,
+                "2100-03-01T00:00:00.000Z",
+            ),
+            (
+                at(2026, 12, 31, 23, 59, 59, 999) + 999,
+                "2027-01-01T00:00:00.000Z",
+            ),
+            (at(2255, 6, 5, 0, 0, 0, 0), "2255-06-05T00:00:00.000Z"),
+        ];
+        for (us, want) in cases {
+            let t = Timestamp(us);
+            assert_eq!(t.to_string(), want, "{us}");
+            assert_eq!(fast_time(t), want, "{us}");
+        }
+        // either side of where the integer path ends, before the epoch, and
+        // past the four-digit years
+        let exact = EXACT_US as i64;
+        for us in [
+            exact - 1_000_000,
+            exact - 501,
+            exact - 500,
+            exact - 1,
+            exact,
+            exact + 1,
+            exact + 499,
+            -1,
+            -499,
+            -500,
+            -501,
+            -1_000_000,
+            -86_400_000_000,
+            at(9999, 12, 31, 23, 59, 59, 999) + 500,
+            at(1, 1, 1, 0, 0, 0, 0),
+        ] {
+            let t = Timestamp(us);
+            assert_eq!(fast_time(t), t.to_string(), "{us}");
+        }
+    }
+
+    #[test]
+    fn every_midnight_from_1970_to_2255_is_displays_on_the_integer_path() {
+        // iso_time itself (not `time`, which could fall back to Display):
+        // each day's first instant and the half milliseconds either side of
+        // it, so every month, year and leap day boundary is crossed
+        let iso = |us: u64| {
+            let mut w = [0u8; WINDOW];
+            iso_time(&mut w, us);
+            String::from_utf8(w[..26].to_vec()).unwrap()
+        };
+        let last_day = (EXACT_US - 1) / 86_400_000_000;
+        let mut years = std::collections::BTreeSet::new();
+        for day in 0..=last_day {
+            let midnight = day * 86_400_000_000;
+            for us in [
+                midnight,
+                midnight + 499,
+                midnight + 43_200_000_000 + 123_456,
+                midnight.saturating_sub(500),
+                midnight.saturating_sub(501),
+            ] {
+                let want = format!("\"{}\"", Timestamp(us as i64));
+                assert_eq!(iso(us), want, "{us}");
+            }
+            years.insert(iso(midnight)[1..5].to_string());
+        }
+        assert_eq!(years.len(), 2255 - 1970 + 1);
+        // the last microsecond on the integer path
+        let us = EXACT_US - 1;
+        assert_eq!(iso(us), format!("\"{}\"", Timestamp(us as i64)));
     }
 
     fn random_att(rng: &mut Rng, device: &str) -> Att {
