@@ -10,7 +10,7 @@
 //! stream gives the same records however fast it is fed.
 
 use crate::attitude::{AttitudeConfig, AttitudeEngine};
-use crate::calib::{Calibration, Calibrator, CalibratorConfig, MagStatus};
+use crate::calib::{Calibrator, CalibratorConfig, MagStatus};
 use crate::protocol::witmotion::Scales;
 use crate::protocol::{DecodeCounters, ModuleDecoder, ProtocolSetting};
 use crate::report::{Att, Cal, Record};
@@ -265,12 +265,6 @@ impl Pipeline {
             self.calibrator.turned(&((w - bias) * dt_s));
         }
         let was_determined = self.calibrator.determined();
-        // only the first determined calibration looks back at the one before
-        let before = if was_determined {
-            None
-        } else {
-            self.calibrator.current().copied()
-        };
         let mut mag = s
             .mag_raw
             .and_then(|raw| self.calibrator.update(&raw, level.as_ref(), s.time));
@@ -279,11 +273,10 @@ impl Pipeline {
             && self.calibrator.replaced_poor_stand_in()
         {
             // the first calibration the data determine replaces a stand-in
-            // that was plainly wrong: a new measure of the same heading, not
-            // a turn, so the filter's heading moves with it at once (where
-            // the two are close, the filter's smoothing is worth more)
-            let shift = heading_shift_deg(before, self.calibrator.current(), s);
-            self.attitude.shift_heading(shift);
+            // that was plainly wrong, which the filter followed only slowly:
+            // its heading is taken afresh from the field (where the two are
+            // close, the filter's smoothing is worth more)
+            self.attitude.reanchor_heading();
         }
         let mut status = self.calibrator.status();
         // a restored calibration not yet shown to fit, or a clock not yet
@@ -331,7 +324,11 @@ impl Pipeline {
             MagStatus::Normal if held_back => MagStatus::Calibrating,
             other => other,
         };
-        if let Some(t) = self.attitude.update(s, mag.as_ref(), for_attitude, dt_s) {
+        let moving = self.calibrator.determined();
+        if let Some(t) = self
+            .attitude
+            .update(s, mag.as_ref(), for_attitude, moving, dt_s)
+        {
             let mut a = t.attitude;
             let offset = self.cfg.heading_offset_deg;
             if offset != 0.0 {
@@ -483,21 +480,5 @@ impl Pipeline {
             empty_cycles: self.decoder.empty_cycles(),
             implausible_values: self.implausible,
         }
-    }
-}
-
-/// How far the calibration change from `before` to `after` moves the
-/// heading of sample `s`, degrees clockwise (0 when nothing changed or
-/// nothing can tell).
-fn heading_shift_deg(before: Option<Calibration>, after: Option<&Calibration>, s: &Sample) -> f64 {
-    let (Some(b), Some(a), Some(raw), Some(up)) = (before, after, s.mag_raw, s.accel_g) else {
-        return 0.0;
-    };
-    match (
-        crate::geometry::heading_deg(&up, &b.apply(&raw)),
-        crate::geometry::heading_deg(&up, &a.apply(&raw)),
-    ) {
-        (Some((hb, _)), Some((ha, _))) => crate::geometry::angle_diff_deg(ha, hb),
-        _ => 0.0,
     }
 }

@@ -98,13 +98,16 @@ impl AttitudeEngine {
     }
 
     /// `mag` is the calibrated field; the filter uses it for heading only
-    /// while the calibrator reports no disturbance. `dt_s` is the sample
+    /// while the calibrator reports no disturbance. `mag_moving`: the
+    /// calibration, not yet trusted, may still change (one fitted to the
+    /// data, being refined), not a fixed stand-in. `dt_s` is the sample
     /// period from sample times (or the configured rate).
     pub fn update(
         &mut self,
         s: &Sample,
         mag: Option<&Vector3<f64>>,
         status: MagStatus,
+        mag_moving: bool,
         dt_s: f64,
     ) -> Option<Solved> {
         let accel = s.accel_g.as_ref()?;
@@ -117,6 +120,7 @@ impl AttitudeEngine {
                     accel_g: accel,
                     mag: usable,
                     mag_trusted: status == MagStatus::Normal,
+                    mag_moving,
                 };
                 let a = match self.cfg.mode {
                     Mode::Vqf => self.vqf.update(&input)?,
@@ -190,12 +194,12 @@ impl AttitudeEngine {
         }
     }
 
-    /// The calibration changed under the heading, moving it by `deg`
-    /// clockwise: the filter's heading moves with it at once (only `vqf`
-    /// smooths the heading over seconds).
-    pub fn shift_heading(&mut self, deg: f64) {
+    /// The calibration in use was replaced by one that tells a different
+    /// heading: the filter takes its heading afresh from the field (only
+    /// `vqf` smooths the heading over seconds).
+    pub fn reanchor_heading(&mut self) {
         if self.cfg.mode == Mode::Vqf {
-            self.vqf.shift_heading(deg);
+            self.vqf.reanchor_heading();
         }
     }
 

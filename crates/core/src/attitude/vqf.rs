@@ -322,15 +322,11 @@ impl VqfAhrs {
         }
     }
 
-    /// Turns the heading by `deg` clockwise (a new calibration's measure of
-    /// it), keeping what the filter has smoothed.
-    pub fn shift_heading(&mut self, deg: f64) {
-        if let Some(v) = self
-            .vqf
-            .as_mut()
-            .filter(|_| self.had_mag && deg.is_finite())
-        {
-            turn_clockwise(&mut v.f, deg);
+    /// Takes the heading afresh from the next fields (VQF's own start: the
+    /// first, then their running mean until its time constant takes over).
+    pub fn reanchor_heading(&mut self) {
+        if let Some(v) = self.vqf.as_mut().filter(|_| self.had_mag) {
+            v.f.state_mut().k_mag_init = 1.0;
         }
     }
 
@@ -446,8 +442,9 @@ impl VqfAhrs {
                 self.align = Some(Align::default());
             }
             // a calibration still being learned changes under the heading:
-            // follow it closely until it is trusted, then smooth
-            let tau = if inp.mag_trusted {
+            // follow it closely until it is trusted, then smooth (a fixed
+            // stand-in changes nothing: smoothed as a trusted one)
+            let tau = if inp.mag_trusted || !inp.mag_moving {
                 self.cfg.tau_mag_s
             } else {
                 self.cfg.tau_mag_s.min(CALIBRATING_TAU_MAG_S)
@@ -537,6 +534,7 @@ mod tests {
                 accel_g: &accel,
                 mag: Some(&mag),
                 mag_trusted: true,
+                mag_moving: false,
             });
         }
         let o = out.unwrap();
@@ -570,6 +568,7 @@ mod tests {
                 accel_g: &accel,
                 mag: Some(m),
                 mag_trusted: true,
+                mag_moving: false,
             });
         };
         for _ in 0..1000 {
@@ -602,6 +601,7 @@ mod tests {
             accel_g: &f,
             mag: Some(&m),
             mag_trusted: true,
+            mag_moving: false,
         };
         for _ in 0..100 {
             a.update(&inp);
