@@ -29,6 +29,7 @@ pub mod relearn;
 mod rest;
 pub mod rls;
 pub mod state;
+mod turning;
 pub mod uncertainty;
 
 use crate::time::Timestamp;
@@ -279,6 +280,9 @@ pub struct Calibrator {
     /// The field at rest, and whether the field is judged against it
     /// ([`rest`]).
     rest: rest::AtRest,
+    /// The calibrated field's direction against the turn the gyro measured
+    /// ([`turning`]).
+    turning: turning::Turning,
 }
 
 pub use rest::{LARGE_CHANGE, REST_KNOWN_S, REST_REF_S, STILL_TURN_DEG, STILL_VECTOR_DEG};
@@ -369,6 +373,7 @@ impl Calibrator {
             status_in_use: MagStatus::Calibrating,
             unconfirmed: Vec::new(),
             rest: rest::AtRest::default(),
+            turning: turning::Turning::default(),
         }
     }
 
@@ -497,6 +502,30 @@ impl Calibrator {
         ) {
             flagged = self.detector.enter(side);
         }
+        // while a change is learned on the side, a calm field must also
+        // point where the field as learned would, the body turned as the
+        // gyro says: one that does not is the change passing through the
+        // old magnitude
+        let turned = self.rest.turned_so_far();
+        if let Some(q) = &turned {
+            self.turning.note(q, time);
+        }
+        let turned_away = match (before, turned) {
+            (Some(b), Some(q)) if gating && !rest_armed => {
+                flagged == Disturbance::None
+                    && self.turning.moved(
+                        &b,
+                        &q,
+                        time,
+                        self.challenger.is_some(),
+                        margin.magnitude_pct / 100.0,
+                    )
+            }
+            _ => {
+                self.turning.forget();
+                false
+            }
+        };
         // a magnitude alone cannot tell the field come back from a change
         // passing through it (a new hard iron turned with the body crosses
         // the old magnitude): a change being learned is over when it has
@@ -507,7 +536,12 @@ impl Calibrator {
             relearn::HOLD_S
         };
         let dist = match &self.challenger {
-            Some(c) if flagged == Disturbance::None && c.flagged_within(time, hold_s) => c.side(),
+            Some(c)
+                if flagged == Disturbance::None
+                    && (turned_away || c.flagged_within(time, hold_s)) =>
+            {
+                c.side()
+            }
             _ => flagged,
         };
         self.rest.note_change(self.challenger.is_some(), ratio);
@@ -599,6 +633,7 @@ impl Calibrator {
         }
         if let Some(h) = self.home.take() {
             h.into_saved().restore(self);
+            self.turning.forget();
             self.challenger = None;
             self.history.clear();
             self.learned_at_tick = self.counters.learned;
@@ -898,6 +933,7 @@ impl Calibrator {
         self.history.clear();
         self.learned_at_tick = self.counters.learned;
         self.detector = Detector::expecting(self.cfg.expected_dip_deg);
+        self.turning.forget();
         self.counters.relearned += 1;
     }
 

@@ -64,6 +64,12 @@ impl AtRest {
         *q *= step;
     }
 
+    /// How the body has turned since the scale was set (body to the frame
+    /// the gyro started in); `None` without a gyro.
+    pub(super) fn turned_so_far(&self) -> Option<UnitQuaternion<f64>> {
+        self.turned
+    }
+
     /// Whether the field is judged against its magnitude at rest.
     pub(super) fn armed(&self) -> bool {
         self.armed

@@ -1,0 +1,175 @@
+//! While a change is being learned on the side: the calibrated field's
+//! direction against a reading from before, turned as the gyro says the
+//! body turned.
+//!
+//! The field as learned turns with the body; a new hard iron is fixed to
+//! it and does not, so a change passing through the magnitude it replaced
+//! (which the magnitude test takes for calm) still points elsewhere than
+//! the field would. The reference is a calm reading: one from before the
+//! change, as long as no calm reading since agreed with it.
+
+use crate::time::Timestamp;
+use nalgebra::{UnitQuaternion, Vector3};
+
+/// Allowed on top of the margin, per radian the body turned since the
+/// reference: the gyro's scale and timing errors and the calibration's
+/// own, which grow with the turn.
+pub const TURN_ERROR: f64 = 0.1;
+/// How much older than the gyro's account of the turn a reading may be,
+/// s: magnetometers are sampled slower than gyros, hold or interpolate
+/// their last reading in between, and filter inside (on BROAD's
+/// recordings the field lags the gyro by 14 ms and is held up to 10 ms
+/// more). What the body turns in that time, at the rate of the last step,
+/// is allowed at the reading and at the reference.
+pub const LAG_S: f64 = 0.03;
+/// A reference that agreed (or, while nothing is being learned on the
+/// side, any) is renewed from a calm reading once it is this old, s.
+pub const RENEW_S: f64 = 1.0;
+/// A reference no calm reading agreed with is replaced once it is this
+/// old, s: an uncorrected gyro bias of a few tenths of a degree a second
+/// has turned it by more than the margin allows.
+pub const STALE_S: f64 = 10.0;
+
+/// A calm reading to judge against, and the body's last turn.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Turning {
+    /// The reference's direction (unit, body axes), when, how the body had
+    /// turned then, and what the body turned in [`LAG_S`] then (radians).
+    reference: Option<(Timestamp, Vector3<f64>, UnitQuaternion<f64>, f64)>,
+    /// How the body had turned at the last reading, and when.
+    last: Option<(Timestamp, UnitQuaternion<f64>)>,
+    /// What the body turns in [`LAG_S`] at the rate of the last step,
+    /// radians.
+    lag_turn: f64,
+}
+
+impl Turning {
+    /// Notes how the body had turned (`turned`, body to the frame the gyro
+    /// started in) at the reading at `time`; called for every reading.
+    pub(super) fn note(&mut self, turned: &UnitQuaternion<f64>, time: Timestamp) {
+        self.lag_turn = match self.last {
+            Some((t, q)) if time > t => {
+                let rate = q.angle_to(turned) / time.secs_since(t);
+                if rate.is_finite() {
+                    rate * LAG_S
+                } else {
+                    0.0
+                }
+            }
+            _ => 0.0,
+        };
+        self.last = Some((time, *turned));
+    }
+
+    /// Forgets the reference (the calibration changed, or no gyro).
+    pub(super) fn forget(&mut self) {
+        self.reference = None;
+    }
+
+    /// A calm reading: the calibrated field `b` at `time`, the body turned
+    /// by `turned` (as last noted). With `judge` (a change is being learned
+    /// on the side), returns whether its direction is further from the
+    /// reference's, turned with the body, than `margin` (a fraction), the
+    /// turn and the lag allow.
+    pub(super) fn moved(
+        &mut self,
+        b: &Vector3<f64>,
+        turned: &UnitQuaternion<f64>,
+        time: Timestamp,
+        judge: bool,
+        margin: f64,
+    ) -> bool {
+        let Some(u) = b.try_normalize(0.0) else {
+            return false;
+        };
+        let (moved, renew) = match self.reference {
+            Some((t, r, q, lag)) if time >= t => {
+                let age_s = time.secs_since(t);
+                let expected = turned.inverse() * (q * r);
+                let allow = margin + TURN_ERROR * q.angle_to(turned) + lag + self.lag_turn;
+                let moved = judge && age_s < STALE_S && (u - expected).norm() > allow;
+                (moved, !moved && age_s >= RENEW_S)
+            }
+            _ => (false, true),
+        };
+        if renew {
+            self.reference = Some((time, u, *turned, self.lag_turn));
+        }
+        moved
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at(s: f64) -> Timestamp {
+        Timestamp::from_civil(2026, 1, 1, 0, 0, 0, 0)
+            .unwrap_or_default()
+            .add_secs(s)
+    }
+
+    /// Notes `q` at `s` seconds, then judges `b` there.
+    fn judged(
+        t: &mut Turning,
+        b: Vector3<f64>,
+        q: UnitQuaternion<f64>,
+        s: f64,
+        judge: bool,
+    ) -> bool {
+        t.note(&q, at(s));
+        t.moved(&b, &q, at(s), judge, 0.1)
+    }
+
+    #[test]
+    fn a_field_turning_with_the_body_agrees_a_fixed_offset_does_not() {
+        let world = Vector3::new(0.2, 0.5, -0.8);
+        let body_at = |deg: f64| UnitQuaternion::from_euler_angles(0.0, 0.3, deg.to_radians());
+        let mut t = Turning::default();
+        // the reference, before the change
+        let q = body_at(0.0);
+        assert!(!judged(&mut t, q.inverse() * world, q, 0.0, false));
+        // the field as learned, the body turned 40°
+        let q = body_at(40.0);
+        assert!(!judged(&mut t, q.inverse() * world, q, 2.0, true));
+        // a new hard iron of a third of the field, fixed to the body
+        let offset = Vector3::new(0.3, -0.1, 0.1);
+        assert!(judged(&mut t, q.inverse() * world + offset, q, 2.1, true));
+        // not judged while nothing is learned on the side
+        assert!(!judged(&mut t, q.inverse() * world + offset, q, 2.2, false));
+    }
+
+    #[test]
+    fn a_reading_late_on_a_fast_turn_is_allowed_what_the_body_turned_meanwhile() {
+        let world = Vector3::new(0.6, 0.0, -0.8);
+        let body_at = |deg: f64| UnitQuaternion::from_euler_angles(0.0, 0.0, deg.to_radians());
+        let mut t = Turning::default();
+        let q = body_at(0.0);
+        assert!(!judged(&mut t, q.inverse() * world, q, 0.0, false));
+        // turning at 600°/s, sampled at 200 Hz: the reading is the field of
+        // 15 ms before (9° back)
+        let mut moved = false;
+        for k in 1..=40 {
+            let s = f64::from(k) * 0.005;
+            let seen = body_at(600.0 * (s - 0.015)).inverse() * world;
+            moved |= judged(&mut t, seen, body_at(600.0 * s), s, true);
+        }
+        assert!(!moved);
+        // stopped there: the field seen as with a new hard iron is too far
+        let q = body_at(600.0 * 0.2);
+        let offset = Vector3::new(0.0, 0.5, 0.0);
+        assert!(judged(&mut t, q.inverse() * world + offset, q, 0.205, true));
+    }
+
+    #[test]
+    fn a_reference_nothing_agreed_with_goes_stale() {
+        let q = UnitQuaternion::identity();
+        let mut t = Turning::default();
+        judged(&mut t, Vector3::x(), q, 0.0, false);
+        assert!(judged(&mut t, Vector3::y(), q, STALE_S - 0.1, true));
+        // replaced, and what follows is judged against the new one
+        assert!(!judged(&mut t, Vector3::y(), q, STALE_S + 0.1, true));
+        assert!(!judged(&mut t, Vector3::y(), q, STALE_S + 0.2, true));
+        assert!(judged(&mut t, Vector3::x(), q, STALE_S + 0.3, true));
+    }
+}
