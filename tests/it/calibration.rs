@@ -211,3 +211,40 @@ fn a_calibration_learned_under_another_mounting_is_not_used() {
         .count();
     assert_eq!(aside, 1);
 }
+
+#[test]
+fn no_sample_is_n_and_wrong_after_any_of_several_lasting_hard_iron_changes() {
+    use headingd_lab::accuracy::relearn::run_seed;
+    use headingd_lab::sim::scenario::IronChange;
+    use nalgebra::Vector3;
+    // new hard irons of a fifth to two thirds of the field, along
+    // different axes, at the module's slowest and a faster rate
+    let adds = [
+        Vector3::new(180.0, -150.0, 100.0),
+        Vector3::new(90.0, -75.0, 50.0),
+        Vector3::new(270.0, -225.0, 150.0),
+        Vector3::new(-100.0, 200.0, -150.0),
+        Vector3::new(0.0, 0.0, 250.0),
+    ];
+    let mut bad = Vec::new();
+    for rate_hz in [10.0, 50.0] {
+        for h0_add in adds {
+            let sc = Scenario {
+                rate_hz,
+                iron_change: Some(IronChange {
+                    start_s: 120.0,
+                    h0_add,
+                }),
+                ..Scenario::relearn()
+            };
+            for seed in 1..=3 {
+                let r = run_seed(&sc, seed);
+                if r.bad_n > 0 || r.after_s.is_none() {
+                    bad.push((rate_hz, h0_add, seed, r.bad_n, r.after_s));
+                }
+            }
+        }
+    }
+    // (rate, added hard iron, seed, "N" samples > 2° off, re-learned after)
+    assert!(bad.is_empty(), "{bad:?}");
+}

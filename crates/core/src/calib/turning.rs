@@ -6,15 +6,19 @@
 //! it and does not, so a change passing through the magnitude it replaced
 //! (which the magnitude test takes for calm) still points elsewhere than
 //! the field would. The reference is a calm reading: one from before the
-//! change, as long as no calm reading since agreed with it.
+//! change, as long as no calm reading since agreed with it well (within
+//! half of what is allowed, as the disturbance test leaves within half
+//! its margin): one only just inside may be the change itself.
 
 use crate::time::Timestamp;
 use nalgebra::{UnitQuaternion, Vector3};
 
 /// Allowed on top of the margin, per radian the body turned since the
-/// reference: the gyro's scale and timing errors and the calibration's
-/// own, which grow with the turn.
-pub const TURN_ERROR: f64 = 0.1;
+/// reference: the gyro's scale error (a few % on a MEMS gyro).
+pub const TURN_ERROR: f64 = 0.03;
+/// Allowed on top of the margin, per second of the reference's age: what
+/// a gyro bias left uncorrected turns it by, °/s.
+pub const DRIFT_DPS: f64 = 0.3;
 /// How much older than the gyro's account of the turn a reading may be,
 /// s: magnetometers are sampled slower than gyros, hold or interpolate
 /// their last reading in between, and filter inside (on BROAD's
@@ -22,13 +26,10 @@ pub const TURN_ERROR: f64 = 0.1;
 /// more). What the body turns in that time, at the rate of the last step,
 /// is allowed at the reading and at the reference.
 pub const LAG_S: f64 = 0.03;
-/// A reference that agreed (or, while nothing is being learned on the
-/// side, any) is renewed from a calm reading once it is this old, s.
+/// A reference is renewed from a calm reading that agreed with it (or,
+/// while nothing is being learned on the side, any) once it is this old,
+/// s.
 pub const RENEW_S: f64 = 1.0;
-/// A reference no calm reading agreed with is replaced once it is this
-/// old, s: an uncorrected gyro bias of a few tenths of a degree a second
-/// has turned it by more than the margin allows.
-pub const STALE_S: f64 = 10.0;
 
 /// A calm reading to judge against, and the body's last turn.
 #[derive(Clone, Debug, Default)]
@@ -86,9 +87,14 @@ impl Turning {
             Some((t, r, q, lag)) if time >= t => {
                 let age_s = time.secs_since(t);
                 let expected = turned.inverse() * (q * r);
-                let allow = margin + TURN_ERROR * q.angle_to(turned) + lag + self.lag_turn;
-                let moved = judge && age_s < STALE_S && (u - expected).norm() > allow;
-                (moved, !moved && age_s >= RENEW_S)
+                let allow = margin
+                    + TURN_ERROR * q.angle_to(turned)
+                    + DRIFT_DPS.to_radians() * age_s
+                    + lag
+                    + self.lag_turn;
+                let dev = (u - expected).norm();
+                let agreed = !judge || dev <= allow / 2.0;
+                (judge && dev > allow, agreed && age_s >= RENEW_S)
             }
             _ => (false, true),
         };
@@ -161,15 +167,34 @@ mod tests {
         assert!(judged(&mut t, q.inverse() * world + offset, q, 0.205, true));
     }
 
+    /// The x axis turned `deg` about z.
+    fn toward_y(deg: f64) -> Vector3<f64> {
+        UnitQuaternion::from_euler_angles(0.0, 0.0, deg.to_radians()) * Vector3::x()
+    }
+
     #[test]
-    fn a_reference_nothing_agreed_with_goes_stale() {
+    fn a_reading_only_just_within_does_not_become_the_reference() {
         let q = UnitQuaternion::identity();
         let mut t = Turning::default();
-        judged(&mut t, Vector3::x(), q, 0.0, false);
-        assert!(judged(&mut t, Vector3::y(), q, STALE_S - 0.1, true));
-        // replaced, and what follows is judged against the new one
-        assert!(!judged(&mut t, Vector3::y(), q, STALE_S + 0.1, true));
-        assert!(!judged(&mut t, Vector3::y(), q, STALE_S + 0.2, true));
-        assert!(judged(&mut t, Vector3::x(), q, STALE_S + 0.3, true));
+        judged(&mut t, toward_y(0.0), q, 0.0, false);
+        // 5.5° off: within the margin (5.7°), not within half of it
+        assert!(!judged(&mut t, toward_y(5.5), q, 2.0, true));
+        // 11° from the reference, 5.5° from that reading
+        assert!(judged(&mut t, toward_y(11.0), q, 2.1, true));
+        // 3° off agrees well: the reference from then on
+        assert!(!judged(&mut t, toward_y(3.0), q, 2.2, true));
+        assert!(!judged(&mut t, toward_y(8.5), q, 3.3, true));
+    }
+
+    #[test]
+    fn an_old_reference_allows_what_a_gyro_bias_turned_it_by() {
+        let q = UnitQuaternion::identity();
+        let mut t = Turning::default();
+        judged(&mut t, toward_y(0.0), q, 0.0, false);
+        assert!(judged(&mut t, toward_y(20.0), q, 2.0, true));
+        // a minute on, 18° of bias is allowed besides the margin
+        assert!(!judged(&mut t, toward_y(20.0), q, 60.0, true));
+        // that reading was not within half of it: the reference stays
+        assert!(!judged(&mut t, toward_y(-5.0), q, 61.0, true));
     }
 }
