@@ -28,12 +28,32 @@ fn pynmeagps() -> Option<&'static str> {
 
 const OFFSET_DEG: f64 = 10.0;
 
+/// Asks for a 4 MiB receive buffer (the kernel caps it at `rmem_max`).
+fn widen_receive_buffer(s: &std::net::UdpSocket) {
+    use std::os::fd::AsRawFd;
+    let bytes: libc::c_int = 4 << 20;
+    // SAFETY: a valid socket and a c_int option value of the stated size
+    let rc = unsafe {
+        libc::setsockopt(
+            s.as_raw_fd(),
+            libc::SOL_SOCKET,
+            libc::SO_RCVBUF,
+            (&bytes as *const libc::c_int).cast(),
+            std::mem::size_of::<libc::c_int>() as libc::socklen_t,
+        )
+    };
+    assert_eq!(rc, 0, "SO_RCVBUF: {}", std::io::Error::last_os_error());
+}
+
 #[test]
 fn udp_datagrams_carry_ths_with_the_talker_and_the_offset_the_att_has() {
     let sc = Scenario::tumble();
     let sim = generate(&sc, 1);
     let rx = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
     rx.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+    // a datagram the receiver has no room for is lost: room for all of
+    // them (up to the kernel's limit) while this thread waits for a core
+    widen_receive_buffer(&rx);
     let to = rx.local_addr().unwrap();
     let want = sim.len() / 2;
     let receiver = std::thread::spawn(move || {
@@ -60,7 +80,9 @@ fn udp_datagrams_carry_ths_with_the_talker_and_the_offset_the_att_has() {
         });
         assert!(live.daemon.nmea.is_none(), "no TCP server was asked for");
         let mut unix = support::client(&live.cfg).await;
-        let w = support::feed(&mut live.link, Protocol::Witmotion, &sc, &sim, 0.0);
+        // paced (100 × real time), so that a loaded machine's receiver
+        // keeps up with the bursts
+        let w = support::feed(&mut live.link, Protocol::Witmotion, &sc, &sim, 100.0);
         let (att, _) = support::collect(&mut unix, sim.len()).await;
         w.finish().unwrap();
         let datagrams = tokio::task::spawn_blocking(move || receiver.join().unwrap())
