@@ -15,9 +15,7 @@ use crate::attitude::Disagreement;
 use crate::calib::MagStatus;
 use crate::time::Timestamp;
 
-/// Time over which the disagreement changes (the filter's measure of it
-/// averages over as long), s.
-pub const CORRELATION_S: f64 = 1.0;
+pub use crate::attitude::align::CORRELATION_S;
 
 /// Tracks the last time the calibration became trusted.
 #[derive(Clone, Debug, Default)]

@@ -18,7 +18,9 @@ pub const ALIGN_S: f64 = 5.0;
 /// Time after which a mean difference well outside its own noise is taken
 /// at once, s.
 pub const EARLY_S: f64 = 2.0;
-/// Time over which a real field's heading error stays correlated, s.
+/// Time over which a real field's heading error against the filter's
+/// stays correlated (the filter's measure of that disagreement averages
+/// over as long), s.
 pub const CORRELATION_S: f64 = 1.0;
 
 /// An alignment under way.

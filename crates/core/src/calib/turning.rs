@@ -37,20 +37,25 @@ pub(super) struct Turning {
     /// The reference's direction (unit, body axes), when, how the body had
     /// turned then, and what the body turned in [`LAG_S`] then (radians).
     reference: Option<(Timestamp, Vector3<f64>, UnitQuaternion<f64>, f64)>,
-    /// How the body had turned at the last reading, and when.
+    /// How the body had turned at the reading before the last, and at the
+    /// last, and when.
+    prev: Option<(Timestamp, UnitQuaternion<f64>)>,
     last: Option<(Timestamp, UnitQuaternion<f64>)>,
-    /// What the body turns in [`LAG_S`] at the rate of the last step,
-    /// radians.
-    lag_turn: f64,
 }
 
 impl Turning {
     /// Notes how the body had turned (`turned`, body to the frame the gyro
     /// started in) at the reading at `time`; called for every reading.
     pub(super) fn note(&mut self, turned: &UnitQuaternion<f64>, time: Timestamp) {
-        self.lag_turn = match self.last {
-            Some((t, q)) if time > t => {
-                let rate = q.angle_to(turned) / time.secs_since(t);
+        self.prev = self.last.replace((time, *turned));
+    }
+
+    /// What the body turns in [`LAG_S`] at the rate of the last step,
+    /// radians (worked out only when a reading is judged or kept).
+    fn lag_turn(&self) -> f64 {
+        match (self.prev, self.last) {
+            (Some((t, q)), Some((now, turned))) if now > t => {
+                let rate = q.angle_to(&turned) / now.secs_since(t);
                 if rate.is_finite() {
                     rate * LAG_S
                 } else {
@@ -58,8 +63,7 @@ impl Turning {
                 }
             }
             _ => 0.0,
-        };
-        self.last = Some((time, *turned));
+        }
     }
 
     /// Forgets the reference (the calibration changed, or no gyro).
@@ -84,6 +88,8 @@ impl Turning {
             return false;
         };
         let (moved, renew) = match self.reference {
+            // nothing judged: the reference is only kept fresh
+            Some((t, ..)) if time >= t && !judge => (false, time.secs_since(t) >= RENEW_S),
             Some((t, r, q, lag)) if time >= t => {
                 let age_s = time.secs_since(t);
                 let expected = turned.inverse() * (q * r);
@@ -91,15 +97,14 @@ impl Turning {
                     + TURN_ERROR * q.angle_to(turned)
                     + DRIFT_DPS.to_radians() * age_s
                     + lag
-                    + self.lag_turn;
+                    + self.lag_turn();
                 let dev = (u - expected).norm();
-                let agreed = !judge || dev <= allow / 2.0;
-                (judge && dev > allow, agreed && age_s >= RENEW_S)
+                (dev > allow, dev <= allow / 2.0 && age_s >= RENEW_S)
             }
             _ => (false, true),
         };
         if renew {
-            self.reference = Some((time, u, *turned, self.lag_turn));
+            self.reference = Some((time, u, *turned, self.lag_turn()));
         }
         moved
     }
