@@ -84,27 +84,38 @@ impl Turning {
         judge: bool,
         margin: f64,
     ) -> bool {
+        // nothing judged: the reference is only kept fresh, once a second
+        if let Some((t, ..)) = self.reference {
+            if !judge && time >= t && time.secs_since(t) < RENEW_S {
+                return false;
+            }
+        }
         let Some(u) = b.try_normalize(0.0) else {
             return false;
         };
-        let (moved, renew) = match self.reference {
-            // nothing judged: the reference is only kept fresh
-            Some((t, ..)) if time >= t && !judge => (false, time.secs_since(t) >= RENEW_S),
+        let (moved, renew, lag_now) = match self.reference {
+            Some((t, ..)) if time >= t && !judge => (false, true, None),
             Some((t, r, q, lag)) if time >= t => {
                 let age_s = time.secs_since(t);
                 let expected = turned.inverse() * (q * r);
+                let lag_now = self.lag_turn();
                 let allow = margin
                     + TURN_ERROR * q.angle_to(turned)
                     + DRIFT_DPS.to_radians() * age_s
                     + lag
-                    + self.lag_turn();
+                    + lag_now;
                 let dev = (u - expected).norm();
-                (dev > allow, dev <= allow / 2.0 && age_s >= RENEW_S)
+                (
+                    dev > allow,
+                    dev <= allow / 2.0 && age_s >= RENEW_S,
+                    Some(lag_now),
+                )
             }
-            _ => (false, true),
+            _ => (false, true, None),
         };
         if renew {
-            self.reference = Some((time, u, *turned, self.lag_turn()));
+            let lag = lag_now.unwrap_or_else(|| self.lag_turn());
+            self.reference = Some((time, u, *turned, lag));
         }
         moved
     }
