@@ -325,6 +325,11 @@ impl Pipeline {
             other => other,
         };
         let moving = self.calibrator.determined();
+        if let (Some(_), Some(cal)) = (&mag, self.calibrator.current()) {
+            let level = &self.cfg.level;
+            self.attitude
+                .anchor_heading(&|raw| Some(level.apply(&cal.apply(raw))));
+        }
         if let Some(t) = self
             .attitude
             .update(s, mag.as_ref(), for_attitude, moving, dt_s)

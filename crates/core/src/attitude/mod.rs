@@ -6,6 +6,7 @@
 
 pub mod ahrs;
 pub mod align;
+pub mod backlog;
 pub mod car;
 pub mod tilt;
 pub mod vqf;
@@ -97,6 +98,14 @@ impl AttitudeEngine {
         }
     }
 
+    /// Before the first calibrated field: lets the filter (`vqf`) take its
+    /// first heading from the raw fields it kept, calibrated by `calibrate`.
+    pub fn anchor_heading(&mut self, calibrate: &dyn Fn(&Vector3<f64>) -> Option<Vector3<f64>>) {
+        if self.cfg.mode == Mode::Vqf {
+            self.vqf.anchor_heading(calibrate);
+        }
+    }
+
     /// `mag` is the calibrated field; the filter uses it for heading only
     /// while the calibrator reports no disturbance. `mag_moving`: the
     /// calibration, not yet trusted, may still change (one fitted to the
@@ -123,7 +132,13 @@ impl AttitudeEngine {
                     mag_moving,
                 };
                 let a = match self.cfg.mode {
-                    Mode::Vqf => self.vqf.update(&input)?,
+                    Mode::Vqf => {
+                        let a = self.vqf.update(&input);
+                        if let Some(raw) = &s.mag_raw {
+                            self.vqf.keep_raw_field(raw);
+                        }
+                        a?
+                    }
                     _ => self.ahrs.update(&input)?,
                 };
                 // a disturbed field still gives the gyro-held heading

@@ -17,6 +17,7 @@
 
 use super::ahrs::{Input, Vehicle};
 use super::align::Align;
+use super::backlog::Backlog;
 use super::car::{CarConfig, CarModel};
 use super::tilt::{heading_deg, Attitude};
 use crate::geometry::{angle_diff_deg, heading_pitch_roll_deg};
@@ -122,6 +123,8 @@ pub struct VqfAhrs {
     disagree_s: f64,
     /// A field has reached the filter since it started.
     had_mag: bool,
+    /// The raw field before that, for the first heading.
+    backlog: Backlog,
     creep: Creep,
     timing: GyroTiming,
     /// Time since the filter started, s.
@@ -282,6 +285,7 @@ impl VqfAhrs {
             disagree_sq: None,
             disagree_s: 0.0,
             had_mag: false,
+            backlog: Backlog::default(),
             creep: Creep::default(),
             run_s: 0.0,
             parked: ParkedBias::default(),
@@ -327,6 +331,34 @@ impl VqfAhrs {
     pub fn reanchor_heading(&mut self) {
         if let Some(v) = self.vqf.as_mut().filter(|_| self.had_mag) {
             v.f.state_mut().k_mag_init = 1.0;
+        }
+    }
+
+    /// Keeps the raw field `raw` of the sample just taken while the filter
+    /// has had no calibrated one, for [`Self::anchor_heading`].
+    pub fn keep_raw_field(&mut self, raw: &Vector3<f64>) {
+        if let Some(v) = self.vqf.as_ref().filter(|_| !self.had_mag) {
+            self.backlog.push(self.run_s, raw, &rotation(v.f.quat_6d()));
+        }
+    }
+
+    /// Before the first calibrated field reaches the filter: starts its
+    /// heading from the raw fields kept over the last [`BACKLOG_S`](super::backlog::BACKLOG_S),
+    /// calibrated by `calibrate`, as the mean VQF starts with (the fields
+    /// to come join it, each weighing as much as a sample of the kept time,
+    /// until its time constant takes over). None kept: VQF's own start.
+    pub fn anchor_heading(&mut self, calibrate: &dyn Fn(&Vector3<f64>) -> Option<Vector3<f64>>) {
+        if self.had_mag {
+            return;
+        }
+        let offset = self.backlog.offset_rad(calibrate);
+        let span_s = self.backlog.span_s();
+        self.backlog.clear();
+        if let (Some(v), Some(delta)) = (self.vqf.as_mut(), offset) {
+            v.f.state_mut().delta = delta;
+            // VQF's running mean: the next field weighs 1 / (n + 1)
+            let n = span_s / v.ts;
+            v.f.state_mut().k_mag_init = 1.0 / (n + 1.0);
         }
     }
 
@@ -587,6 +619,44 @@ mod tests {
         }
         let jitter = a.heading_disagreement_deg().unwrap();
         assert!(jitter > 3.0 && jitter < 9.0, "{jitter}");
+    }
+
+    #[test]
+    fn the_first_heading_comes_from_the_fields_kept_before_any_calibration() {
+        // still, heading 40°, a hard iron on the raw field; then the first
+        // calibration arrives while a jolted field points 30° away
+        let q = from_hpr(40.0, 0.0, 0.0);
+        let r = q.to_rotation_matrix().into_inner();
+        let accel = r.transpose() * Vector3::z();
+        let field = r.transpose() * Vector3::new(0.0, 0.45, -0.88);
+        let h0 = Vector3::new(0.3, -0.2, 0.1);
+        let still = Vector3::zeros();
+        let run = |kept: bool| {
+            let mut a = VqfAhrs::new(VqfConfig::default());
+            let step = |a: &mut VqfAhrs, m: Option<&Vector3<f64>>| {
+                a.update(&Input {
+                    dt_s: 0.01,
+                    gyro_dps: &still,
+                    accel_g: &accel,
+                    mag: m,
+                    mag_trusted: false,
+                    mag_moving: true,
+                })
+            };
+            for _ in 0..1000 {
+                step(&mut a, None);
+                if kept {
+                    a.keep_raw_field(&(field + h0));
+                }
+            }
+            a.anchor_heading(&|raw| Some(raw - h0));
+            let jolted = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), 0.5) * field;
+            step(&mut a, Some(&jolted)).unwrap().mheading_deg.unwrap()
+        };
+        // without the kept fields, VQF starts from the one it is given
+        let (with, without) = (run(true), run(false));
+        assert!(angle_diff_deg(with, 40.0).abs() < 0.1, "{with}");
+        assert!(angle_diff_deg(without, 40.0).abs() > 20.0, "{without}");
     }
 
     #[test]
