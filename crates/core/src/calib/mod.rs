@@ -253,6 +253,10 @@ pub struct Calibrator {
     /// The first fit the data determined explained the field clearly
     /// better than the uncorrected stand-in it replaced.
     replaced_poor_stand_in: bool,
+    /// The calibration in use is the uncorrected stand-in, which the fits
+    /// the data determine neither predict clearly better nor turn the
+    /// heading from by more than their own bound.
+    confirmed_stand_in: bool,
     /// A calibration was given (configured or restored): the field it
     /// learned is known from the start, and the disturbance test runs.
     given: bool,
@@ -359,6 +363,7 @@ impl Calibrator {
             misfit_floor: None,
             determined,
             replaced_poor_stand_in: false,
+            confirmed_stand_in: false,
             given: determined,
             noise: NoiseEstimator::default(),
             detector: Detector::expecting(expected_dip),
@@ -818,13 +823,44 @@ impl Calibrator {
                                     .fraction(|h| s.calibration.apply(&(h * scale)))
                                     >= WIDE_COVERAGE) =>
                     {
-                        if !self.determined {
-                            self.replaced_poor_stand_in = matches!(
-                                (spread, a.predictors.rms(s.stage)),
-                                (Some(st), Some(f)) if st >= CLEARLY_BETTER * f
+                        let clearly_better = matches!(
+                            (spread, a.predictors.rms(s.stage)),
+                            (Some(st), Some(f)) if st >= CLEARLY_BETTER * f
+                        );
+                        // the stand-in is in use (nothing determined yet, or
+                        // it was confirmed): measured by the misfit
+                        let stand_in = (!self.determined || self.confirmed_stand_in)
+                            .then(|| self.prior_or_uncorrected(scale))
+                            .filter(|_| self.cfg.prior.is_none() && !clearly_better);
+                        let within = stand_in.map(|c| {
+                            let b = s.calibration.apply(raw);
+                            let d = uncertainty::heading_difference_deg(
+                                &s.calibration,
+                                &c,
+                                &self.up,
+                                &b,
                             );
+                            (c, d)
+                        });
+                        match within {
+                            // a fit no better than the stand-in, agreeing with
+                            // it: the stand-in is served, with the fit's
+                            // uncertainty (and at least half the difference)
+                            Some((c, d)) if d <= 2.0 * s.sigma_deg => {
+                                self.adopt(&s);
+                                self.current = Some(c);
+                                self.sigma_deg = Some(s.sigma_deg.max(d / 2.0));
+                                self.confirmed_stand_in = true;
+                                self.replaced_poor_stand_in = false;
+                            }
+                            _ => {
+                                if !self.determined {
+                                    self.replaced_poor_stand_in = clearly_better;
+                                }
+                                self.adopt(&s);
+                                self.confirmed_stand_in = false;
+                            }
                         }
-                        self.adopt(&s);
                         if !self.determined {
                             // the misfit so far measured the stand-in
                             self.misfit_sq = None;
@@ -926,6 +962,7 @@ impl Calibrator {
         self.previous = self.current;
         self.adopt(&s);
         self.determined = true;
+        self.confirmed_stand_in = false;
         self.given = false;
         self.trusted = false;
         self.misfit_sq = None;
@@ -1157,6 +1194,7 @@ impl Calibrator {
         self.sigma_fit_deg = st.sigma_fit_deg.or(st.sigma_deg);
         self.misfit = st.misfit;
         self.determined = current.is_some();
+        self.confirmed_stand_in = false;
         self.given = current.is_some();
         self.trusted = st.trusted;
         self.coverage = Coverage::from_rows(&st.cells);

@@ -531,3 +531,44 @@ fn a_magnet_brought_to_a_still_module_is_flagged_before_any_fit() {
     );
     assert_eq!(c.counters().rejected_disturbance, 0);
 }
+
+/// A tumble of a module whose raw field is `h0` off an already calibrated
+/// one, its accelerometer turned with it (a field dipping 60°).
+fn tumble_with_up(h0: &Vector3<f64>) -> Calibrator {
+    let mut c = Calibrator::new(CalibratorConfig {
+        noise_counts: Some(1.0),
+        ..cfg(EstimatorKind::Als, 500.0)
+    });
+    let dip = 60f64.to_radians();
+    let earth = Vector3::new(0.0, dip.cos(), -dip.sin());
+    for (v, t) in tumble(h0, 0.0, 900) {
+        let body = (v - h0).normalize();
+        let r = nalgebra::Rotation3::rotation_between(&earth, &body)
+            .unwrap_or_else(nalgebra::Rotation3::identity);
+        c.update(&v, Some(&(r * Vector3::z())), t);
+    }
+    c
+}
+
+#[test]
+fn an_already_calibrated_module_is_served_uncorrected_and_trusted() {
+    // the fits predict the field no better than no correction does, and
+    // turn the heading by less than their own bound: nothing is changed
+    let c = tumble_with_up(&Vector3::zeros());
+    let cal = c.current().unwrap();
+    assert_eq!(cal.h0, Vector3::zeros());
+    assert!((cal.m - Matrix3::identity()).norm() < 0.01, "{cal:?}");
+    assert!(c.determined());
+    assert_eq!(c.status(), MagStatus::Normal, "{:?}", c.quality());
+    assert!(!c.replaced_poor_stand_in());
+}
+
+#[test]
+fn a_small_hard_iron_is_still_fitted_and_not_left_uncorrected() {
+    // 4 % of the field: the fit predicts it clearly better
+    let h0 = Vector3::new(12.0, -14.0, 8.0);
+    let c = tumble_with_up(&h0);
+    let cal = c.current().unwrap();
+    assert!((cal.h0 - h0).norm() < 2.0, "{cal:?}");
+    assert_eq!(c.status(), MagStatus::Normal, "{:?}", c.quality());
+}

@@ -23,7 +23,6 @@
 
 use super::als::params::{quadric, U};
 use super::Calibration;
-#[cfg(test)]
 use crate::geometry::{angle_diff_deg, heading_deg};
 use nalgebra::DMatrix;
 use nalgebra::{Matrix3, Rotation3, SymmetricEigen, Unit, Vector3};
@@ -85,6 +84,30 @@ pub fn heading_sigma_probed_deg(
         }
     }
     var.iter().copied().fold(0.0, f64::max).sqrt()
+}
+
+/// How far (degrees, the worst probe) the heading `other` gives differs
+/// from the one `fit` gives, on the probe readings of `fit` around the
+/// vehicle's "up" and field `b` (body, output units, as `fit` calibrates
+/// it). Infinity where a probe has no heading.
+pub fn heading_difference_deg(
+    fit: &Calibration,
+    other: &Calibration,
+    up: &Vector3<f64>,
+    b: &Vector3<f64>,
+) -> f64 {
+    let Some(probes) = probes(fit, up, b) else {
+        return f64::INFINITY;
+    };
+    probes.iter().fold(0.0, |worst: f64, (u, h)| {
+        match (
+            heading_deg(u, &fit.apply(h)),
+            heading_deg(u, &other.apply(h)),
+        ) {
+            (Some((a, _)), Some((b, _))) => worst.max(angle_diff_deg(a, b).abs()),
+            _ => f64::INFINITY,
+        }
+    })
 }
 
 /// The probe readings (raw counts) with their "up" (normalised): the field
