@@ -341,8 +341,7 @@ impl Pipeline {
             if a.mheading_deg.is_some() && self.calibrator.determined() {
                 att.heading_unc_deg = self
                     .calibrator
-                    .quality()
-                    .heading_sigma_deg
+                    .heading_sigma_deg()
                     .filter(|s| s.is_finite())
                     .map(|s| crate::report::round(2.0 * s, 2));
             }

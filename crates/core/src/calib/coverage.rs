@@ -3,6 +3,7 @@
 //! few comparisons; bins are not of equal area, which is fine for a fraction
 //! that only has to grow with coverage.
 
+use super::model::Calibration;
 use nalgebra::Vector3;
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
@@ -64,9 +65,20 @@ fn make_centres() -> [Vector3<f64>; BINS] {
 /// let an estimator refuse near-duplicates (a vehicle parked for an hour must
 /// not outweigh the rest). Adding is one hash look-up; judging walks at most
 /// [`MAX_CELLS`] points and is done once a second.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default)]
 pub struct Coverage {
     cells: HashMap<[i32; 3], (Vector3<f64>, u32), BuildHasherDefault<CellHasher>>,
+    /// The last [`Coverage::fraction_at`], with the bit patterns of the
+    /// calibration and scale it was judged at; forgotten when a point is
+    /// added (counts alone do not move it).
+    memo: Option<([u64; 13], f64)>,
+}
+
+/// Two memories are equal when they hold the same points and counts.
+impl PartialEq for Coverage {
+    fn eq(&self, other: &Coverage) -> bool {
+        self.cells == other.cells
+    }
 }
 
 /// A cell key's hash: a multiply-rotate over its bytes, a few instructions
@@ -104,7 +116,25 @@ const CELL: f64 = 0.1;
 pub const MAX_CELLS: usize = 4096;
 
 fn key(h: &Vector3<f64>) -> [i32; 3] {
-    [0, 1, 2].map(|i| (h[i] / CELL).floor().clamp(-1e6, 1e6) as i32)
+    [0, 1, 2].map(|i| floor(h[i] / CELL).clamp(-1e6, 1e6) as i32)
+}
+
+/// `y.floor()` without the software routine baseline x86_64 calls for it:
+/// below 2⁵² the truncation and `t − 1` are exact (the sign of a zero is
+/// lost, which the key's integer does not keep anyway); larger values,
+/// infinities and NaN take `floor` itself.
+#[inline]
+fn floor(y: f64) -> f64 {
+    if y.abs() < 4_503_599_627_370_496.0 {
+        let t = (y as i64) as f64;
+        if t > y {
+            t - 1.0
+        } else {
+            t
+        }
+    } else {
+        y.floor()
+    }
 }
 
 impl Coverage {
@@ -119,6 +149,7 @@ impl Coverage {
             c.1 = c.1.saturating_add(1);
         } else if self.cells.len() < MAX_CELLS {
             self.cells.insert(k, (*h, 1));
+            self.memo = None;
         }
     }
 
@@ -137,6 +168,24 @@ impl Coverage {
             }
         }
         hit.iter().filter(|&&h| h).count() as f64 / BINS as f64
+    }
+
+    /// [`Coverage::fraction`] with the points scaled by `scale` and
+    /// calibrated by `cal`; the figure depends on nothing else, so while
+    /// the points, `cal` and `scale` stay bit for bit the same the last one
+    /// is given again.
+    pub fn fraction_at(&mut self, cal: &Calibration, scale: f64) -> f64 {
+        let mut key = [0u64; 13];
+        key[..12].copy_from_slice(&cal.bits());
+        key[12] = scale.to_bits();
+        if let Some((k, v)) = &self.memo {
+            if *k == key {
+                return *v;
+            }
+        }
+        let v = self.fraction(|h| cal.apply(&(h * scale)));
+        self.memo = Some((key, v));
+        v
     }
 
     /// Cells of raw space holding a remembered point.
@@ -172,6 +221,25 @@ impl Coverage {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_cell_floor_is_floor() {
+        let mut rng = crate::rng::Rng::new(3);
+        let edges = [
+            0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 1e-300, -1e-300, 4.5e15, -4.5e15,
+        ];
+        let big = [1e16, -1e16, f64::INFINITY, f64::NEG_INFINITY];
+        for y in edges.into_iter().chain(big) {
+            assert_eq!(floor(y), y.floor(), "{y:e}");
+        }
+        assert!(floor(f64::NAN).is_nan());
+        for i in 0..100_000 {
+            let y = (rng.uniform() - 0.5) * 10f64.powi(i % 20 - 4);
+            assert_eq!(floor(y), y.floor(), "{y:e}");
+            let k = floor(y).clamp(-1e6, 1e6) as i32;
+            assert_eq!(k, y.floor().clamp(-1e6, 1e6) as i32, "{y:e}");
+        }
+    }
 
     #[test]
     fn every_centre_falls_in_its_own_bin() {

@@ -237,6 +237,9 @@ pub struct Calibrator {
     /// One calibration per second of sample time, oldest first.
     history: VecDeque<(Timestamp, Calibration)>,
     change_deg: Option<f64>,
+    /// The last direction change computed, with the bit patterns of the
+    /// two calibrations and the field it was computed from.
+    change_memo: Option<([u64; 25], f64)>,
     last_tick: Option<Timestamp>,
     learned_at_tick: u64,
     stage: Option<Stage>,
@@ -350,6 +353,7 @@ impl Calibrator {
             misfit_mean: None,
             history: VecDeque::new(),
             change_deg: None,
+            change_memo: None,
             last_tick: None,
             learned_at_tick: 0,
             stage: None,
@@ -847,11 +851,7 @@ impl Calibrator {
         }
         let (oldest_t, oldest) = self.history[0];
         self.change_deg = if time.secs_since(oldest_t) >= window {
-            let probes: Vec<Vector3<f64>> = coverage::centres()
-                .iter()
-                .filter_map(|u| cur.unapply(&(u * field)))
-                .collect();
-            Some(cur.max_direction_change_deg(&oldest, &probes))
+            Some(self.direction_change_deg(&cur, &oldest, field))
         } else {
             None
         };
@@ -862,7 +862,7 @@ impl Calibrator {
         if self.coverage.points() != self.coverage_points || self.coverage_ticks >= 10 {
             self.coverage_points = self.coverage.points();
             self.coverage_ticks = 0;
-            self.coverage_fraction = self.coverage.fraction(|h| cur.apply(&(h * scale)));
+            self.coverage_fraction = self.coverage.fraction_at(&cur, scale);
         }
         let was_trusted = self.trusted;
         self.trusted = match self.engine {
@@ -879,6 +879,34 @@ impl Calibrator {
             // way) was judged against fits not yet trusted
             self.detector = Detector::expecting(self.cfg.expected_dip_deg);
         }
+    }
+
+    /// The largest turn `cur` gives, against `oldest`, to the raw readings
+    /// that `cur` calibrates to the bin centres at `field`
+    /// ([`Calibration::max_direction_change_deg`]). The same two
+    /// calibrations give the same figure, so the last one is kept with
+    /// their bit patterns and given again while neither changes (once the
+    /// fit has settled, at every tick).
+    fn direction_change_deg(&mut self, cur: &Calibration, oldest: &Calibration, field: f64) -> f64 {
+        let mut key = [0u64; 25];
+        key[..12].copy_from_slice(&cur.bits());
+        key[12..24].copy_from_slice(&oldest.bits());
+        key[24] = field.to_bits();
+        if let Some((k, v)) = &self.change_memo {
+            if *k == key {
+                return *v;
+            }
+        }
+        // `unapply` of every centre, its inverse made once
+        let v = match cur.m.try_inverse() {
+            Some(inv) => {
+                let probes = coverage::centres().map(|u| inv * (u * field) + cur.h0);
+                cur.max_direction_change_deg(oldest, &probes)
+            }
+            None => cur.max_direction_change_deg(oldest, &[]),
+        };
+        self.change_memo = Some((key, v));
+        v
     }
 
     /// How far the recent field's magnitude spreads about its own mean,
@@ -1024,6 +1052,12 @@ impl Calibrator {
     /// The local field strength in output units.
     pub fn field_strength(&self) -> f64 {
         self.cfg.field_strength
+    }
+
+    /// The heading's error from the calibration, 1σ, degrees: `quality()`'s
+    /// `heading_sigma_deg` without the rest of its figures.
+    pub fn heading_sigma_deg(&self) -> Option<f64> {
+        self.sigma_deg
     }
 
     /// The figures behind the status, for the CAL record.

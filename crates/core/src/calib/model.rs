@@ -44,6 +44,16 @@ impl Calibration {
             .fold(0.0, f64::max)
     }
 
+    /// Every number's bit pattern (`M` column by column, then `H0`): equal
+    /// exactly when the two calibrations compute the same for any input.
+    pub fn bits(&self) -> [u64; 12] {
+        let mut out = [0u64; 12];
+        for (o, v) in out.iter_mut().zip(self.m.iter().chain(self.h0.iter())) {
+            *o = v.to_bits();
+        }
+        out
+    }
+
     /// Whether every number is finite.
     pub fn is_finite(&self) -> bool {
         self.m.iter().chain(self.h0.iter()).all(|v| v.is_finite())

@@ -98,13 +98,15 @@ impl AtRest {
                 _ => self.steady = Some((time, *raw)),
             }
         }
-        // without a gyro, nothing says the body has not turned
-        let turned_deg = self
-            .turned
-            .map_or(f64::INFINITY, |q| q.angle().to_degrees());
-        self.armed = eligible
-            && self.known
-            && (turned_deg < STILL_TURN_DEG || self.armed && change_under_way);
+        // without a gyro, nothing says the body has not turned (the angle
+        // is only worked out when the rest of the rule leaves it to decide)
+        let still = || {
+            let turned_deg = self
+                .turned
+                .map_or(f64::INFINITY, |q| q.angle().to_degrees());
+            turned_deg < STILL_TURN_DEG
+        };
+        self.armed = eligible && self.known && (still() || self.armed && change_under_way);
         was && !self.armed
     }
 
