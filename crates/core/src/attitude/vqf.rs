@@ -250,9 +250,31 @@ impl Creep {
         let (fast, slow) = self.up.get_or_insert((u, u));
         *fast += (u - *fast) * (dt / CREEP_FAST_S).min(1.0);
         *slow += (u - *slow) * (dt / CREEP_SLOW_S).min(1.0);
-        fast.angle(slow) > CREEP_ANGLE
+        apart(fast, slow)
     }
 }
+
+/// `a.angle(b) > CREEP_ANGLE`, the arccosine worked out only where the
+/// cosine is within 10⁻⁹ of the threshold's: across that margin the angle
+/// moves by 2·10⁻⁷ rad, far beyond the arccosine's rounding, so outside it
+/// the cosine alone decides as the angle would.
+fn apart(a: &Vector3<f64>, b: &Vector3<f64>) -> bool {
+    // as `angle` computes it
+    let (n1, n2) = (a.norm(), b.norm());
+    if n1 != 0.0 && n2 != 0.0 {
+        let c = a.dot(b) / (n1 * n2);
+        if c < COS_CREEP_ANGLE - 1e-9 {
+            return true;
+        }
+        if c > COS_CREEP_ANGLE + 1e-9 {
+            return false;
+        }
+    }
+    a.angle(b) > CREEP_ANGLE
+}
+
+/// cos([`CREEP_ANGLE`]) to 10⁻¹⁶ (a test checks it).
+const COS_CREEP_ANGLE: f64 = 0.999_990_480_720_734_5;
 
 /// A car a turn has shown moving, still faster than this, is not at rest
 /// however steady its gyro (a straight road at a steady speed), m/s.
@@ -587,6 +609,34 @@ mod tests {
         }
         let jitter = a.heading_disagreement_deg().unwrap();
         assert!(jitter > 3.0 && jitter < 9.0, "{jitter}");
+    }
+
+    #[test]
+    fn the_creep_test_without_the_arccosine_is_the_angles() {
+        assert!((CREEP_ANGLE.cos() - COS_CREEP_ANGLE).abs() < 1e-15);
+        // the margins are far from the threshold in angle
+        assert!((COS_CREEP_ANGLE - 1e-9).acos() > CREEP_ANGLE + 1e-7);
+        assert!((COS_CREEP_ANGLE + 1e-9).acos() < CREEP_ANGLE - 1e-7);
+        let mut rng = crate::rng::Rng::new(11);
+        let z = Vector3::new(0.0, 0.0, 1.0);
+        for i in 0..200_000 {
+            // angles from 0 to 2.5 times the threshold, some on it
+            let t = CREEP_ANGLE
+                * if i % 10 == 0 {
+                    1.0
+                } else {
+                    2.5 * rng.uniform()
+                };
+            let axis = Vector3::new(rng.uniform() - 0.5, rng.uniform() - 0.5, 0.0);
+            let r = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), t);
+            let a = z * (0.5 + rng.uniform());
+            let b = r * z * (0.5 + rng.uniform());
+            assert_eq!(apart(&a, &b), a.angle(&b) > CREEP_ANGLE, "{a} {b}");
+        }
+        let zero = Vector3::zeros();
+        assert_eq!(apart(&zero, &z), zero.angle(&z) > CREEP_ANGLE);
+        let nan = Vector3::new(f64::NAN, 0.0, 1.0);
+        assert_eq!(apart(&nan, &z), nan.angle(&z) > CREEP_ANGLE);
     }
 
     #[test]

@@ -324,9 +324,13 @@ fn write_time(out: &mut Vec<u8>, t: crate::time::Timestamp) {
 /// escape. Every byte is tested (no early exit), so the loop is vectorised.
 #[inline]
 fn plain(s: &str) -> bool {
-    s.bytes().fold(true, |ok, b| {
-        ok & (b.wrapping_sub(0x20) < 0x5F) & (b != b'"') & (b != b'\\')
-    })
+    s.bytes().fold(true, |ok, b| ok & plain_byte(b))
+}
+
+/// Whether `b` is printable ASCII other than `"` and `\\`.
+#[inline(always)]
+fn plain_byte(b: u8) -> bool {
+    (b.wrapping_sub(0x20) < 0x5F) & (b != b'"') & (b != b'\\')
 }
 
 /// A JSON string: as is when it needs no escape, else through serde_json.
@@ -385,15 +389,24 @@ pub fn write_att(a: &Att, out: &mut Vec<u8>) {
     } = a;
     out.reserve(512 + device.len());
     let mut t = Tail::new();
-    t.put(b"{\"class\":");
-    tail_str(&mut t, out, class);
-    t.put(b",\"device\":");
+    // the class every ATT has, and one-letter statuses, as constant-length
+    // stores; any other string as `tail_str`
+    if *class == "ATT" {
+        t.put(b"{\"class\":\"ATT\",\"device\":");
+    } else {
+        t.put(b"{\"class\":");
+        tail_str(&mut t, out, class);
+        t.put(b",\"device\":");
+    }
     tail_str(&mut t, out, device);
     t.put(b",\"time\":");
     t.time(*time);
     t.field(b",\"heading\":", *heading);
     t.put(b",\"mag_st\":");
-    tail_str(&mut t, out, mag_st);
+    match mag_st.as_bytes() {
+        &[c] if plain_byte(c) => t.put(&[b'"', c, b'"']),
+        _ => tail_str(&mut t, out, mag_st),
+    }
     t.field(b",\"mheading\":", *mheading);
     t.field(b",\"heading_unc_deg\":", *heading_unc_deg);
     t.field(b",\"pitch\":", *pitch);
@@ -729,7 +742,13 @@ mod tests {
             .take(30_000)
             .enumerate()
         {
-            let a = random_att(&mut rng, dev);
+            let mut a = random_att(&mut rng, dev);
+            // the status letters, and strings off the one-letter path
+            const STATUSES: [&str; 8] = ["N", "C", "L", "P", "\"", "\\", "NC", ""];
+            a.mag_st = STATUSES[i % STATUSES.len()];
+            if i % 13 == 0 {
+                a.class = if i % 2 == 0 { "AT\"T" } else { "ATTX" };
+            }
             let mut fast = Vec::new();
             write_att(&a, &mut fast);
             let slow = serde_json::to_vec(&a).unwrap();
