@@ -3,9 +3,10 @@
 
 use super::{round, round_opt, ser_time};
 use crate::calib::disturbance::Disturbance;
-use crate::calib::{CalCounters, Calibrator, MagStatus};
+use crate::calib::{CalCounters, Calibration, Calibrator, MagStatus};
 use crate::time::Timestamp;
 use serde::Serialize;
+use std::cell::Cell;
 use std::sync::Arc;
 
 /// `CAL`: the calibration and its judgement; when it changes, and once a second.
@@ -88,6 +89,27 @@ fn sig(x: f64, digits: i32) -> f64 {
     round(x, digits - 1 - x.abs().log10().floor() as i32)
 }
 
+/// M (rows) and H0 of `c` to seven significant digits, as CAL gives them.
+/// A calibration is reported once a second and mostly unchanged, so the
+/// last one rounded is kept (per thread) with its bit patterns and its
+/// rounding given again while they are the same.
+fn rounded(c: &Calibration) -> ([[f64; 3]; 3], [f64; 3]) {
+    type Rounded = ([u64; 12], [[f64; 3]; 3], [f64; 3]);
+    thread_local! {
+        static LAST: Cell<Option<Rounded>> = const { Cell::new(None) };
+    }
+    let key = c.bits();
+    if let Some((k, m, h0)) = LAST.get() {
+        if k == key {
+            return (m, h0);
+        }
+    }
+    let m = [0, 1, 2].map(|r| [0, 1, 2].map(|k| sig(c.m[(r, k)], 7)));
+    let h0 = [0, 1, 2].map(|k| sig(c.h0[k], 7));
+    LAST.set(Some((key, m, h0)));
+    (m, h0)
+}
+
 impl Cal {
     /// The record of what `c` holds now.
     pub fn from_calibrator(device: Arc<str>, time: Timestamp, c: &Calibrator) -> Cal {
@@ -110,11 +132,8 @@ impl Cal {
             counters: c.counters(),
             scale_counts: c.scale_counts().map(|s| sig(s, 6)),
             field_strength: field,
-            m: cur.map(|c| {
-                let m = c.m;
-                [0, 1, 2].map(|r| [0, 1, 2].map(|k| sig(m[(r, k)], 7)))
-            }),
-            h0: cur.map(|c| [0, 1, 2].map(|k| sig(c.h0[k], 7))),
+            m: cur.map(|c| rounded(c).0),
+            h0: cur.map(|c| rounded(c).1),
             coverage: round(q.coverage, 3),
             residual: q.residual_pct.map(|r| sig(r / 100.0 * field, 4)),
             residual_pct: round_opt(q.residual_pct, 4),
@@ -133,6 +152,40 @@ impl Cal {
             disturbance: q.disturbance,
             provisional_s: c.provisional_s(time).map(|s| round(s, 1)),
             heading_note: None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn direct(c: &Calibration) -> ([[f64; 3]; 3], [f64; 3]) {
+        let m = [0, 1, 2].map(|r| [0, 1, 2].map(|k| sig(c.m[(r, k)], 7)));
+        (m, [0, 1, 2].map(|k| sig(c.h0[k], 7)))
+    }
+
+    #[test]
+    fn the_kept_rounding_is_the_rounding_of_the_calibration_asked_for() {
+        let mut rng = crate::rng::Rng::new(21);
+        let mut c = Calibration::identity();
+        for i in 0..3000 {
+            if i % 3 != 0 {
+                // a changed number, or a zero's sign flipped
+                let k = (rng.next_u64() % 12) as usize;
+                let v = (rng.uniform() - 0.5) * 10f64.powi((i % 9) - 4);
+                let v = if i % 7 == 0 { -0.0 * v.signum() } else { v };
+                if k < 9 {
+                    c.m[k] = v;
+                } else {
+                    c.h0[k - 9] = v;
+                }
+            }
+            let (m, h0) = rounded(&c);
+            let (dm, dh0) = direct(&c);
+            let bits = |a: &[f64]| a.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(m.as_flattened()), bits(dm.as_flattened()), "{i}");
+            assert_eq!(bits(&h0), bits(&dh0), "{i}");
         }
     }
 }

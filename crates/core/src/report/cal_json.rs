@@ -7,6 +7,7 @@ use super::cal::Cal;
 use super::fast_json::{tail_str, Tail};
 use crate::calib::disturbance::Disturbance;
 use crate::calib::CalCounters;
+use std::cell::RefCell;
 
 /// Appends `c` as one JSON object (no newline), byte for byte what
 /// `serde_json::to_writer(out, c)` writes.
@@ -81,20 +82,7 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>) {
     t.field(b",\"scale_counts\":", *scale_counts);
     t.put(b",\"field_strength\":");
     t.num(*field_strength);
-    if let Some(m) = m {
-        t.put(b",\"M\":[");
-        for (i, row) in m.iter().enumerate() {
-            if i > 0 {
-                t.put(b",");
-            }
-            t.array3(row);
-        }
-        t.put(b"]");
-    }
-    if let Some(h) = h0 {
-        t.put(b",\"H0\":");
-        t.array3(h);
-    }
+    calibration(&mut t, m, h0);
     t.flush(out);
     t.put(b",\"coverage\":");
     t.num(*coverage);
@@ -126,6 +114,51 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>) {
     }
     t.put(b"}");
     t.flush(out);
+}
+
+/// `,"M":[[..],[..],[..]]` and `,"H0":[..]`, each when present. Their
+/// numbers mostly take serde_json's general path (seven significant
+/// digits) and mostly repeat from one CAL to the next, so the last pair
+/// written is kept (per thread) with the bit patterns of its numbers and
+/// its bytes given again while they are the same.
+fn calibration(t: &mut Tail, m: &Option<[[f64; 3]; 3]>, h0: &Option<[f64; 3]>) {
+    type Written = ([u64; 12], Vec<u8>);
+    thread_local! {
+        static LAST: RefCell<Option<Written>> = const { RefCell::new(None) };
+    }
+    let (Some(m), Some(h0)) = (m, h0) else {
+        write_calibration(t, m, h0);
+        return;
+    };
+    let mut key = [0u64; 12];
+    for (k, v) in key.iter_mut().zip(m.iter().flatten().chain(h0.iter())) {
+        *k = v.to_bits();
+    }
+    LAST.with_borrow_mut(|last| match last {
+        Some((k, bytes)) if *k == key => t.put(bytes),
+        _ => {
+            let start = t.len();
+            write_calibration(t, &Some(*m), &Some(*h0));
+            *last = Some((key, t.since(start).to_vec()));
+        }
+    });
+}
+
+fn write_calibration(t: &mut Tail, m: &Option<[[f64; 3]; 3]>, h0: &Option<[f64; 3]>) {
+    if let Some(m) = m {
+        t.put(b",\"M\":[");
+        for (i, row) in m.iter().enumerate() {
+            if i > 0 {
+                t.put(b",");
+            }
+            t.array3(row);
+        }
+        t.put(b"]");
+    }
+    if let Some(h) = h0 {
+        t.put(b",\"H0\":");
+        t.array3(h);
+    }
 }
 
 #[cfg(test)]
@@ -240,7 +273,7 @@ mod tests {
             .take(30_000)
             .enumerate()
         {
-            let c = random_cal(&mut rng, dev);
+            let mut c = random_cal(&mut rng, dev);
             let mut fast = Vec::new();
             write_cal(&c, &mut fast);
             let slow = serde_json::to_vec(&c).unwrap();
@@ -249,6 +282,28 @@ mod tests {
                 String::from_utf8(slow).unwrap(),
                 "record {i}"
             );
+            // the same calibration again (the kept bytes), with the
+            // numbers before it changed, and with a zero's sign flipped
+            c.scale_counts = c.scale_counts.map(|s| s * 10.0);
+            c.field_strength = -c.field_strength;
+            if i % 3 == 0 {
+                if let Some(m) = &mut c.m {
+                    m[1][1] = -0.0;
+                }
+            }
+            for _ in 0..2 {
+                let mut fast = Vec::new();
+                write_cal(&c, &mut fast);
+                let slow = serde_json::to_vec(&c).unwrap();
+                assert_eq!(
+                    String::from_utf8(fast).unwrap(),
+                    String::from_utf8(slow).unwrap(),
+                    "record {i}, again"
+                );
+                if let Some(m) = &mut c.m {
+                    m[1][1] = 0.0;
+                }
+            }
         }
     }
 
