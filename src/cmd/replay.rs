@@ -88,11 +88,13 @@ impl Input {
 
     /// The next bytes into `buf` (replacing its contents); empty at the end.
     fn next(&mut self, buf: &mut Vec<u8>) -> Result<(), String> {
-        buf.clear();
         if !self.rest.is_empty() {
+            buf.clear();
             std::mem::swap(buf, &mut self.rest);
             return Ok(());
         }
+        // read over what the last read left (its length kept): only bytes
+        // the buffer never held are zeroed, not all 64 KiB every chunk
         buf.resize(CHUNK, 0);
         let n = loop {
             match self.file.read(buf) {

@@ -28,8 +28,15 @@ impl NoiseEstimator {
     /// Takes one raw sample (counts); `slow_counts` is the largest change
     /// between samples that still counts as "not moving".
     pub fn update(&mut self, h: &Vector3<f64>, slow_counts: f64) {
-        self.prev.insert(0, *h);
-        self.prev.truncate(6);
+        // newest first, six kept: shifted in place once full (a fixed-size
+        // move instead of a call to shift the vector's front)
+        if self.prev.len() >= 6 {
+            self.prev.truncate(6);
+            self.prev.copy_within(0..5, 1);
+            self.prev[0] = *h;
+        } else {
+            self.prev.insert(0, *h);
+        }
         let [h0, h1, h2, h3, _, h5] = self.prev[..] else {
             return;
         };
@@ -64,6 +71,24 @@ impl NoiseEstimator {
 mod tests {
     use super::*;
     use crate::rng::Rng;
+
+    #[test]
+    fn the_last_six_are_kept_newest_first_whatever_was_restored() {
+        let v = |k: usize| Vector3::new(k as f64, -(k as f64), 0.5);
+        for start in [0, 3, 6, 9] {
+            let mut e = NoiseEstimator {
+                prev: (0..start).map(v).collect(),
+                ..NoiseEstimator::default()
+            };
+            let mut expected = e.prev.clone();
+            for k in 100..110 {
+                e.update(&v(k), 1.0);
+                expected.insert(0, v(k));
+                expected.truncate(6);
+                assert_eq!(e.prev, expected, "{start} {k}");
+            }
+        }
+    }
 
     #[test]
     fn finds_the_noise_of_a_still_sensor_and_ignores_turning() {
