@@ -468,11 +468,8 @@ impl Calibrator {
             Some(sc) if before.is_none() && rest_armed => Some(raw * (field / sc)),
             _ => before,
         };
-        let dip = stand_in.and_then(|b| {
-            accel_g
-                .and_then(|a| crate::geometry::heading_deg(a, &b))
-                .map(|x| x.1)
-        });
+        // (the dip alone: the heading's atan2 is not needed)
+        let dip = stand_in.and_then(|b| accel_g.and_then(|a| crate::geometry::dip_deg(a, &b)));
         // the field is judged from the first fit the data determine (or
         // one given or restored) ...
         let armed = match self.engine {
