@@ -324,7 +324,7 @@ impl Pipeline {
             MagStatus::Normal if held_back => MagStatus::Calibrating,
             other => other,
         };
-        let moving = self.calibrator.determined();
+        let moving = self.calibrator.calibration_moving();
         if let (Some(_), Some(cal)) = (&mag, self.calibrator.current()) {
             let level = &self.cfg.level;
             self.attitude

@@ -1023,9 +1023,17 @@ impl Calibrator {
     }
 
     /// Whether the calibration served is one the data determined, or one
-    /// given or restored (not the uncorrected stand-in).
+    /// given or restored, or the uncorrected stand-in the data confirmed
+    /// (not one merely standing in).
     pub fn determined(&self) -> bool {
         self.determined
+    }
+
+    /// Whether the calibration served is a fit that may still change
+    /// under the heading as it is refined: determined, and not the
+    /// confirmed stand-in (which stays as it is until a fit replaces it).
+    pub fn calibration_moving(&self) -> bool {
+        self.determined && !self.confirmed_stand_in
     }
 
     /// Whether a disturbance flagged now is judged against a field the
