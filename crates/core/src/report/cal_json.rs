@@ -264,6 +264,18 @@ mod tests {
         c.counters.learned ^ c.counters.rejected_duplicate
     }
 
+    /// `write_cal` writes `c` as serde_json does.
+    fn assert_same_as_serde(c: &Cal, what: &str) {
+        let mut fast = Vec::new();
+        write_cal(c, &mut fast);
+        let slow = serde_json::to_vec(c).unwrap();
+        assert_eq!(
+            String::from_utf8(fast).unwrap(),
+            String::from_utf8(slow).unwrap(),
+            "{what}"
+        );
+    }
+
     #[test]
     fn cal_lines_are_byte_for_byte_serde_jsons() {
         let mut rng = Rng::new(17);
@@ -274,14 +286,7 @@ mod tests {
             .enumerate()
         {
             let mut c = random_cal(&mut rng, dev);
-            let mut fast = Vec::new();
-            write_cal(&c, &mut fast);
-            let slow = serde_json::to_vec(&c).unwrap();
-            assert_eq!(
-                String::from_utf8(fast).unwrap(),
-                String::from_utf8(slow).unwrap(),
-                "record {i}"
-            );
+            assert_same_as_serde(&c, &format!("record {i}"));
             // the same calibration again (the kept bytes), with the
             // numbers before it changed, and with a zero's sign flipped
             c.scale_counts = c.scale_counts.map(|s| s * 10.0);
@@ -292,14 +297,7 @@ mod tests {
                 }
             }
             for _ in 0..2 {
-                let mut fast = Vec::new();
-                write_cal(&c, &mut fast);
-                let slow = serde_json::to_vec(&c).unwrap();
-                assert_eq!(
-                    String::from_utf8(fast).unwrap(),
-                    String::from_utf8(slow).unwrap(),
-                    "record {i}, again"
-                );
+                assert_same_as_serde(&c, &format!("record {i}, again"));
                 if let Some(m) = &mut c.m {
                     m[1][1] = 0.0;
                 }
