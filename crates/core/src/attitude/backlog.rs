@@ -32,9 +32,10 @@ pub struct Backlog {
 }
 
 impl Backlog {
-    /// Keeps `raw` (taken at `t_s`, with the body turned by `r6` into the
-    /// gyro's frame) if the last one kept is [`STEP_S`] old.
-    pub fn push(&mut self, t_s: f64, raw: &Vector3<f64>, r6: &Matrix3<f64>) {
+    /// Keeps `raw` (taken at `t_s`, with the body turned by `r6()` into the
+    /// gyro's frame) if the last one kept is [`STEP_S`] old; `r6` is only
+    /// called for a reading kept.
+    pub fn push(&mut self, t_s: f64, raw: &Vector3<f64>, r6: impl FnOnce() -> Matrix3<f64>) {
         if !raw.iter().all(|v| v.is_finite()) {
             return;
         }
@@ -51,7 +52,7 @@ impl Backlog {
         self.entries.push_back(Entry {
             t_s,
             raw: *raw,
-            r6: *r6,
+            r6: r6(),
         });
     }
 
@@ -85,11 +86,6 @@ impl Backlog {
         }
     }
 
-    /// Whether any reading is kept.
-    pub fn is_empty(&self) -> bool {
-        self.entries.is_empty()
-    }
-
     /// Forgets every reading.
     pub fn clear(&mut self) {
         self.entries.clear();
@@ -109,7 +105,7 @@ mod tests {
         for (i, deg) in [30.0f64, 40.0].iter().enumerate() {
             let r = deg.to_radians();
             let m = Vector3::new(r.sin(), r.cos(), -1.5) + h0;
-            b.push(i as f64, &m, &id);
+            b.push(i as f64, &m, || id);
         }
         let off = b.offset_rad(&|raw| Some(raw - h0)).unwrap();
         assert!(
@@ -127,7 +123,7 @@ mod tests {
         let mut b = Backlog::default();
         let id = Matrix3::identity();
         for i in 0..10_000 {
-            b.push(i as f64 * 0.01, &Vector3::new(1.0, 0.0, 0.0), &id);
+            b.push(i as f64 * 0.01, &Vector3::new(1.0, 0.0, 0.0), || id);
         }
         // one per step (a step a sample late where the times round down)
         let n = b.entries.len() as f64;
@@ -135,7 +131,7 @@ mod tests {
             (BACKLOG_S / (STEP_S + 0.01)..=BACKLOG_S / STEP_S + 1.0).contains(&n),
             "{n}"
         );
-        b.push(200.0, &Vector3::new(0.0, 1.0, 0.0), &id);
+        b.push(200.0, &Vector3::new(0.0, 1.0, 0.0), || id);
         assert_eq!(b.entries.len(), 1);
         assert_eq!(b.offset_rad(&|raw| Some(*raw)), Some(0.0));
     }
@@ -144,9 +140,9 @@ mod tests {
     fn nothing_kept_or_nothing_calibrated_gives_no_offset() {
         let mut b = Backlog::default();
         assert_eq!(b.offset_rad(&|raw| Some(*raw)), None);
-        b.push(0.0, &Vector3::new(1.0, 0.0, 0.0), &Matrix3::identity());
+        b.push(0.0, &Vector3::new(1.0, 0.0, 0.0), Matrix3::identity);
         assert_eq!(b.offset_rad(&|_| None), None);
-        b.push(1.0, &Vector3::new(f64::NAN, 0.0, 0.0), &Matrix3::identity());
+        b.push(1.0, &Vector3::new(f64::NAN, 0.0, 0.0), Matrix3::identity);
         assert_eq!(b.entries.len(), 1);
     }
 }

@@ -360,7 +360,8 @@ impl VqfAhrs {
     /// has had no calibrated one, for [`Self::anchor_heading`].
     pub fn keep_raw_field(&mut self, raw: &Vector3<f64>) {
         if let Some(v) = self.vqf.as_ref().filter(|_| !self.had_mag) {
-            self.backlog.push(self.run_s, raw, &rotation(v.f.quat_6d()));
+            self.backlog
+                .push(self.run_s, raw, || rotation(v.f.quat_6d()));
         }
     }
 
