@@ -13,6 +13,7 @@ use crate::attitude::{AttitudeConfig, AttitudeEngine};
 use crate::calib::{Calibrator, CalibratorConfig, MagStatus};
 use crate::protocol::witmotion::Scales;
 use crate::protocol::{DecodeCounters, ModuleDecoder, ProtocolSetting};
+use crate::report::cal::CalMemo;
 use crate::report::{Att, Cal, Record};
 use crate::sample::Sample;
 use crate::time::Timestamp;
@@ -109,6 +110,8 @@ pub struct Pipeline {
     samples: Vec<Sample>,
     declination: crate::geomag::Declination,
     last_cal: Option<(Timestamp, MagStatus)>,
+    /// The numbers of the calibration `CAL` reported last.
+    cal_memo: CalMemo,
     last_time: Option<Timestamp>,
     last_module_time: bool,
     n_samples: u64,
@@ -168,6 +171,7 @@ impl Pipeline {
             cfg,
             samples: Vec::new(),
             last_cal: None,
+            cal_memo: CalMemo::default(),
             last_time: None,
             last_module_time: false,
             n_samples: 0,
@@ -380,7 +384,12 @@ impl Pipeline {
         };
         if due {
             self.last_cal = Some((s.time, status));
-            let mut cal = Cal::from_calibrator(self.cfg.device.clone(), s.time, &self.calibrator);
+            let mut cal = Cal::from_calibrator(
+                self.cfg.device.clone(),
+                s.time,
+                &self.calibrator,
+                &mut self.cal_memo,
+            );
             cal.heading_note = self.cfg.heading_note();
             out.push(Record::Cal(Box::new(cal)));
         }

@@ -6,7 +6,6 @@ use crate::calib::disturbance::Disturbance;
 use crate::calib::{CalCounters, Calibration, Calibrator, MagStatus};
 use crate::time::Timestamp;
 use serde::Serialize;
-use std::cell::Cell;
 use std::sync::Arc;
 
 /// `CAL`: the calibration and its judgement; when it changes, and once a second.
@@ -42,6 +41,10 @@ pub struct Cal {
     /// Hard-iron offset, counts.
     #[serde(rename = "H0", skip_serializing_if = "Option::is_none")]
     pub h0: Option<[f64; 3]>,
+    /// `M` and `H0` as the JSON writer writes them, made with them (the
+    /// hand-made writer copies it; without it, it writes the numbers).
+    #[serde(skip)]
+    pub calibration_json: Option<Arc<[u8]>>,
     /// Fraction of field directions seen (24 bins).
     pub coverage: f64,
     /// RMS misfit of recent samples to the fitted sphere, field units and %.
@@ -89,33 +92,46 @@ fn sig(x: f64, digits: i32) -> f64 {
     round(x, digits - 1 - x.abs().log10().floor() as i32)
 }
 
-/// M (rows) and H0 of `c` to seven significant digits, as CAL gives them.
-/// A calibration is reported once a second and mostly unchanged, so the
-/// last one rounded is kept (per thread) with its bit patterns and its
-/// rounding given again while they are the same.
-fn rounded(c: &Calibration) -> ([[f64; 3]; 3], [f64; 3]) {
-    type Rounded = ([u64; 12], [[f64; 3]; 3], [f64; 3]);
-    thread_local! {
-        static LAST: Cell<Option<Rounded>> = const { Cell::new(None) };
-    }
-    let key = c.bits();
-    if let Some((k, m, h0)) = LAST.get() {
-        if k == key {
-            return (m, h0);
+/// M and H0 of the calibration reported last, to seven significant digits
+/// as CAL gives them and as their JSON, with the bit patterns they were made
+/// from. A calibration is reported once a second and mostly unchanged: its
+/// rounding and its bytes are made once, by whoever keeps this (the
+/// pipeline).
+#[derive(Clone, Debug, Default)]
+pub struct CalMemo {
+    last: Option<Reported>,
+}
+
+type Reported = ([u64; 12], [[f64; 3]; 3], [f64; 3], Arc<[u8]>);
+
+impl CalMemo {
+    /// M (rows), H0 and their JSON for `c`.
+    fn get(&mut self, c: &Calibration) -> ([[f64; 3]; 3], [f64; 3], Arc<[u8]>) {
+        let key = c.bits();
+        match &self.last {
+            Some((k, m, h0, json)) if *k == key => (*m, *h0, json.clone()),
+            _ => {
+                let m = [0, 1, 2].map(|r| [0, 1, 2].map(|k| sig(c.m[(r, k)], 7)));
+                let h0 = [0, 1, 2].map(|k| sig(c.h0[k], 7));
+                let json: Arc<[u8]> = super::cal_json::calibration_bytes(&m, &h0).into();
+                self.last = Some((key, m, h0, json.clone()));
+                (m, h0, json)
+            }
         }
     }
-    let m = [0, 1, 2].map(|r| [0, 1, 2].map(|k| sig(c.m[(r, k)], 7)));
-    let h0 = [0, 1, 2].map(|k| sig(c.h0[k], 7));
-    LAST.set(Some((key, m, h0)));
-    (m, h0)
 }
 
 impl Cal {
-    /// The record of what `c` holds now.
-    pub fn from_calibrator(device: Arc<str>, time: Timestamp, c: &Calibrator) -> Cal {
+    /// The record of what `c` holds now (its numbers made with `memo`).
+    pub fn from_calibrator(
+        device: Arc<str>,
+        time: Timestamp,
+        c: &Calibrator,
+        memo: &mut CalMemo,
+    ) -> Cal {
         let status = c.status();
         let q = c.quality();
-        let cur = c.current();
+        let reported = c.current().map(|cal| memo.get(cal));
         let field = c.field_strength();
         Cal {
             class: "CAL",
@@ -132,8 +148,9 @@ impl Cal {
             counters: c.counters(),
             scale_counts: c.scale_counts().map(|s| sig(s, 6)),
             field_strength: field,
-            m: cur.map(|c| rounded(c).0),
-            h0: cur.map(|c| rounded(c).1),
+            m: reported.as_ref().map(|r| r.0),
+            h0: reported.as_ref().map(|r| r.1),
+            calibration_json: reported.map(|r| r.2),
             coverage: round(q.coverage, 3),
             residual: q.residual_pct.map(|r| sig(r / 100.0 * field, 4)),
             residual_pct: round_opt(q.residual_pct, 4),
@@ -167,6 +184,7 @@ mod tests {
 
     #[test]
     fn the_kept_rounding_is_the_rounding_of_the_calibration_asked_for() {
+        let mut memo = CalMemo::default();
         let mut rng = crate::rng::Rng::new(21);
         let mut c = Calibration::identity();
         for i in 0..3000 {
@@ -181,11 +199,16 @@ mod tests {
                     c.h0[k - 9] = v;
                 }
             }
-            let (m, h0) = rounded(&c);
+            let (m, h0, json) = memo.get(&c);
             let (dm, dh0) = direct(&c);
             let bits = |a: &[f64]| a.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(m.as_flattened()), bits(dm.as_flattened()), "{i}");
             assert_eq!(bits(&h0), bits(&dh0), "{i}");
+            assert_eq!(
+                &json[..],
+                super::super::cal_json::calibration_bytes(&dm, &dh0),
+                "{i}"
+            );
         }
     }
 }

@@ -7,7 +7,6 @@ use super::cal::Cal;
 use super::fast_json::{tail_str, Tail};
 use crate::calib::disturbance::Disturbance;
 use crate::calib::CalCounters;
-use std::cell::RefCell;
 
 /// Appends `c` as one JSON object (no newline), byte for byte what
 /// `serde_json::to_writer(out, c)` writes.
@@ -25,6 +24,7 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>) {
         field_strength,
         m,
         h0,
+        calibration_json,
         coverage,
         residual,
         residual_pct,
@@ -82,7 +82,10 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>) {
     t.field(b",\"scale_counts\":", *scale_counts);
     t.put(b",\"field_strength\":");
     t.num(*field_strength);
-    calibration(&mut t, m, h0);
+    match calibration_json {
+        Some(bytes) => t.put(bytes),
+        None => write_calibration(&mut t, m, h0),
+    }
     t.flush(out);
     t.put(b",\"coverage\":");
     t.num(*coverage);
@@ -116,34 +119,18 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>) {
     t.flush(out);
 }
 
-/// `,"M":[[..],[..],[..]]` and `,"H0":[..]`, each when present. Their
-/// numbers mostly take serde_json's general path (seven significant
-/// digits) and mostly repeat from one CAL to the next, so the last pair
-/// written is kept (per thread) with the bit patterns of its numbers and
-/// its bytes given again while they are the same.
-fn calibration(t: &mut Tail, m: &Option<[[f64; 3]; 3]>, h0: &Option<[f64; 3]>) {
-    type Written = ([u64; 12], Vec<u8>);
-    thread_local! {
-        static LAST: RefCell<Option<Written>> = const { RefCell::new(None) };
-    }
-    let (Some(m), Some(h0)) = (m, h0) else {
-        write_calibration(t, m, h0);
-        return;
-    };
-    let mut key = [0u64; 12];
-    for (k, v) in key.iter_mut().zip(m.iter().flatten().chain(h0.iter())) {
-        *k = v.to_bits();
-    }
-    LAST.with_borrow_mut(|last| match last {
-        Some((k, bytes)) if *k == key => t.put(bytes),
-        _ => {
-            let start = t.len();
-            write_calibration(t, &Some(*m), &Some(*h0));
-            *last = Some((key, t.since(start).to_vec()));
-        }
-    });
+/// `,"M":[[..],[..],[..]],"H0":[..]` for `m` and `h0`: what [`write_cal`]
+/// writes for them, made once for a calibration reported again and again
+/// ([`super::cal::CalMemo`]).
+pub(crate) fn calibration_bytes(m: &[[f64; 3]; 3], h0: &[f64; 3]) -> Vec<u8> {
+    let mut t = Tail::new();
+    write_calibration(&mut t, &Some(*m), &Some(*h0));
+    let mut out = Vec::new();
+    t.flush(&mut out);
+    out
 }
 
+/// `,"M":[[..],[..],[..]]` and `,"H0":[..]`, each when present.
 fn write_calibration(t: &mut Tail, m: &Option<[[f64; 3]; 3]>, h0: &Option<[f64; 3]>) {
     if let Some(m) = m {
         t.put(b",\"M\":[");
@@ -201,6 +188,7 @@ mod tests {
             field_strength: num(1),
             m: Some([0, 1, 2].map(|_| [num(7), num(6), num(9)])),
             h0: Some([num(2), num(3), num(4)]),
+            calibration_json: None,
             coverage: num(3),
             residual: Some(num(6)),
             residual_pct: Some(num(4)),
@@ -309,6 +297,7 @@ mod tests {
     fn cal_of_a_live_calibrator_is_serde_jsons() {
         use crate::calib::{Calibrator, CalibratorConfig};
         let mut cal = Calibrator::new(CalibratorConfig::default());
+        let mut memo = super::super::cal::CalMemo::default();
         let mut rng = Rng::new(3);
         let mut with_m = 0;
         for i in 0..3000 {
@@ -324,7 +313,7 @@ mod tests {
             let t = Timestamp(i * 10_000);
             cal.update(&raw, None, t);
             if i % 250 == 0 {
-                let c = Cal::from_calibrator("/dev/imu0".into(), t, &cal);
+                let c = Cal::from_calibrator("/dev/imu0".into(), t, &cal, &mut memo);
                 let mut fast = Vec::new();
                 write_cal(&c, &mut fast);
                 assert_eq!(fast, serde_json::to_vec(&c).unwrap(), "sample {i}");
