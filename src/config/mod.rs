@@ -128,7 +128,7 @@ pub struct Overrides {
 
 /// Parses TOML text; `origin` names the file in messages.
 pub fn parse(text: &str, origin: &str) -> Result<RawConfig, ConfigError> {
-    toml::from_str(text).map_err(|e| ConfigError(format!("{origin}: {e}")))
+    toml::from_str(text).map_err(|e| ConfigError(locate::describe(&e, text, origin)))
 }
 
 /// Reads the file given, else the default path if present, else defaults.
