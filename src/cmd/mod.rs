@@ -44,9 +44,9 @@ pub enum Command {
     CheckConfig(check_config::Args),
     /// Ask the running daemon how it is: device, calibration, counters.
     Status(status::Args),
-    /// Benchmarks (accuracy against the simulator's truth).
+    /// Benchmarks: accuracy on the simulator and on BROAD's real recordings, CPU per stage.
     Bench(bench::Args),
-    /// The saved calibration: show it, or reset it.
+    /// The saved calibration: show, reset, export or import it.
     Calibration(calibration::Args),
     /// Level now: with the vehicle still and level, measure the module's
     /// tilt from the running daemon and store the levelling (and, with
