@@ -12,6 +12,7 @@
 //! new lines are appended behind them instead of being sent.
 
 use super::stats::Stats;
+use super::status_line::{Counters, StatusLine};
 use std::os::unix::io::RawFd;
 use std::sync::{Arc, Mutex, MutexGuard};
 use tokio::sync::Notify;
@@ -151,7 +152,7 @@ impl Outlet {
 #[derive(Debug)]
 pub struct Hub {
     outlets: Mutex<Vec<Arc<Outlet>>>,
-    status: Mutex<Vec<u8>>,
+    status: Mutex<StatusLine>,
     /// Largest pending buffer per client: bytes, and lines.
     limit: std::sync::atomic::AtomicUsize,
     limit_lines: std::sync::atomic::AtomicUsize,
@@ -161,7 +162,12 @@ pub struct Hub {
 impl Hub {
     /// A slow client's pending buffer holds at most `limit_bytes` and at
     /// most `limit_lines` lines; beyond either, whole lines are skipped.
-    pub fn new(stats: Arc<Stats>, limit_bytes: usize, limit_lines: usize, status: Vec<u8>) -> Hub {
+    pub fn new(
+        stats: Arc<Stats>,
+        limit_bytes: usize,
+        limit_lines: usize,
+        status: StatusLine,
+    ) -> Hub {
         Hub {
             outlets: Mutex::new(Vec::new()),
             status: Mutex::new(status),
@@ -183,7 +189,7 @@ impl Hub {
 
     /// The newest STATUS line.
     pub fn status(&self) -> Vec<u8> {
-        lock(&self.status).clone()
+        lock(&self.status).to_vec()
     }
 
     /// Adds a client whose first bytes are `greeting` followed by the
@@ -191,7 +197,7 @@ impl Hub {
     pub fn join(&self, fd: RawFd, greeting: &[u8]) -> Arc<Outlet> {
         let mut outlets = lock(&self.outlets);
         let mut pending = greeting.to_vec();
-        pending.extend_from_slice(&lock(&self.status));
+        lock(&self.status).write(&mut pending);
         let o = Arc::new(Outlet {
             fd,
             state: Mutex::new(OutletState {
@@ -210,21 +216,20 @@ impl Hub {
         lock(&self.outlets).retain(|x| !Arc::ptr_eq(x, o));
     }
 
-    /// A STATUS line: remembered for clients joining later, and sent.
-    pub fn send_status(&self, line: &[u8]) {
+    /// A STATUS: remembered for clients joining later, and sent.
+    pub fn send_status(&self, status: &StatusLine) {
         let outlets = lock(&self.outlets);
-        *lock(&self.status) = line.to_vec();
         let mut b = Batch::default();
-        b.push_line(line);
+        status.write(b.buf());
+        b.end_line();
+        *lock(&self.status) = status.clone();
         self.send_locked(&outlets, &b);
     }
 
-    /// A STATUS line remembered for clients joining later, not sent now
-    /// (the same state with newer counters).
-    pub fn keep_status(&self, line: &[u8]) {
-        let mut st = lock(&self.status);
-        st.clear();
-        st.extend_from_slice(line);
+    /// Newer counters for the STATUS clients joining later get; nothing is
+    /// sent now.
+    pub fn keep_counters(&self, c: Counters) {
+        lock(&self.status).set_counters(c);
     }
 
     /// One record line to every client. Never blocks on a client.
@@ -323,7 +328,7 @@ mod tests {
         let (ours, mut theirs) = std::os::unix::net::UnixStream::pair().unwrap();
         ours.set_nonblocking(true).unwrap();
         let stats = Arc::new(Stats::default());
-        let hub = Hub::new(stats.clone(), 100, 1000, b"S0\n".to_vec());
+        let hub = Hub::new(stats.clone(), 100, 1000, StatusLine::from_line(b"S0\n"));
         let o = hub.join(ours.as_raw_fd(), b"V\n");
         hub.send(b"a\n"); // behind the greeting, pending
         let Take::Bytes(first) = o.take() else {
@@ -352,7 +357,7 @@ mod tests {
         let (ours, mut theirs) = std::os::unix::net::UnixStream::pair().unwrap();
         ours.set_nonblocking(true).unwrap();
         let stats = Arc::new(Stats::default());
-        let hub = Hub::new(stats.clone(), 100_000, 1000, Vec::new());
+        let hub = Hub::new(stats.clone(), 100_000, 1000, StatusLine::default());
         let o = hub.join(ours.as_raw_fd(), b"");
         assert!(matches!(o.take(), Take::Idle), "nothing pending at first");
         let mut b = Batch::new();

@@ -33,6 +33,7 @@ pub mod serial;
 pub mod server;
 pub mod signalk;
 pub mod stats;
+pub mod status_line;
 pub mod tap;
 
 use crate::config::{Config, ConfigError};
@@ -93,15 +94,13 @@ impl DaemonHandle {
         bound(socket_id);
         let stats = Arc::new(Stats::default());
         let first = {
-            let mut b = Vec::new();
             let mut s = Status::new(
                 cfg.core.device.clone(),
                 crate::clock::now(),
                 DeviceState::Opening,
             );
             s.heading_note = cfg.core.heading_note();
-            s.write_json(&mut b);
-            b
+            status_line::StatusLine::new(&s)
         };
         let hub = Arc::new(hub::Hub::new(
             stats.clone(),

@@ -17,6 +17,7 @@ use super::device::{self, Backoff, Complaints, Tracker};
 use super::hub::{Batch, Hub};
 use super::notify::Notifier;
 use super::stats::Stats;
+use super::status_line::{Counters, StatusLine};
 use super::Line;
 use crate::config::Config;
 use crate::statefile::Saver;
@@ -96,7 +97,7 @@ pub fn run(
         cal_log: Default::default(),
         at_open: Default::default(),
         timing_told: (None, 0, Instant::now()),
-        last_status: None,
+        status_line: None,
         dropped_told: (0, Instant::now()),
     };
     r.announce();
@@ -174,7 +175,7 @@ struct Reader<'a> {
     timing_told: (Option<f64>, u64, Instant),
     /// The last STATUS announced (its state, error and time), and the
     /// dropped bytes the last one sent to clients carried, and when.
-    last_status: Option<Status>,
+    status_line: Option<StatusLine>,
     dropped_told: (u64, Instant),
 }
 
@@ -210,13 +211,12 @@ impl Reader<'_> {
             s.lost_cycles = Some(tb.lost_cycles());
         }
         self.timing_told = (tb.rate_hz(), tb.lost_cycles(), Instant::now());
-        let decode = self.pipeline.counters().decode;
-        s.set_counters(Stats::get(&self.out.stats.bytes_read), &decode);
-        self.dropped_told = (decode.dropped_bytes(), Instant::now());
-        let mut buf = Vec::with_capacity(320);
-        s.write_json(&mut buf);
-        self.out.hub.send_status(&buf);
-        self.last_status = Some(s.clone());
+        let counters = self.counters();
+        self.dropped_told = (counters.decode.dropped_bytes(), Instant::now());
+        let mut line = StatusLine::new(&s);
+        line.set_counters(counters);
+        self.out.hub.send_status(&line);
+        self.status_line = Some(line);
         Stats::add(&self.out.stats.status_changes, 1);
         tracing::info!(
             device = %self.cfg.device_path.display(),
@@ -254,21 +254,27 @@ impl Reader<'_> {
         }
     }
 
+    /// Bytes read and the decoder's counts now.
+    fn counters(&self) -> Counters {
+        Counters {
+            bytes_read: Stats::get(&self.out.stats.bytes_read),
+            decode: self.pipeline.counters().decode,
+        }
+    }
+
     /// The last STATUS with today's counters: sent to every client, or
-    /// only kept for clients connecting later.
+    /// only the counters kept for clients connecting later.
     fn publish_counters(&mut self, send: bool) {
-        let Some(mut s) = self.last_status.clone() else {
+        let counters = self.counters();
+        let Some(line) = self.status_line.as_mut() else {
             return;
         };
-        let decode = self.pipeline.counters().decode;
-        s.set_counters(Stats::get(&self.out.stats.bytes_read), &decode);
-        let mut buf = Vec::with_capacity(320);
-        s.write_json(&mut buf);
         if send {
-            self.out.hub.send_status(&buf);
+            line.set_counters(counters);
+            self.out.hub.send_status(line);
             Stats::add(&self.out.stats.status_changes, 1);
         } else {
-            self.out.hub.keep_status(&buf);
+            self.out.hub.keep_counters(counters);
         }
     }
 

@@ -170,7 +170,12 @@ mod tests {
             .unwrap();
         rt.block_on(async {
             let stats = Arc::new(Stats::default());
-            let hub = Arc::new(Hub::new(stats, 1 << 20, 100_000, b"S0\n".to_vec()));
+            let hub = Arc::new(Hub::new(
+                stats,
+                1 << 20,
+                100_000,
+                crate::daemon::status_line::StatusLine::from_line(b"S0\n"),
+            ));
             let (stop_tx, stop) = watch::channel(false);
             let tap = Tap::start(hub.clone(), 100_000, 1 << 16, stop).unwrap();
             let mut rx = tap.subscribe();
