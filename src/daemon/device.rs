@@ -121,6 +121,17 @@ impl Tracker {
         self.set(DeviceState::Streaming)
     }
 
+    /// How long until [`Tracker::tick`] would find the device stale, when
+    /// it can go stale (open, not stale yet).
+    pub fn until_stale(&self, now: Instant) -> Option<Duration> {
+        match (self.state, self.fresh_since) {
+            (DeviceState::Syncing | DeviceState::Streaming, Some(t)) => {
+                Some((t + self.stale_after).saturating_duration_since(now))
+            }
+            _ => None,
+        }
+    }
+
     /// Time passed with no sample: goes stale once `stale_after` is over.
     pub fn tick(&mut self, now: Instant) -> bool {
         match (self.state, self.fresh_since) {
@@ -230,8 +241,11 @@ mod tests {
         let mut t = Tracker::new(ms(450));
         assert!(t.opened(t0));
         assert_eq!(t.state(), DeviceState::Syncing);
+        assert_eq!(t.until_stale(t0 + ms(400)), Some(ms(50)));
         assert!(!t.tick(t0 + ms(450)));
+        assert_eq!(t.until_stale(t0 + ms(451)), Some(Duration::ZERO));
         assert!(t.tick(t0 + ms(451)));
+        assert_eq!(t.until_stale(t0 + ms(451)), None);
         assert_eq!(t.state(), DeviceState::Stale);
         assert!(!t.tick(t0 + ms(900)), "stale is reported once");
         assert!(t.sample(t0 + ms(1000)));

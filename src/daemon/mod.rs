@@ -35,6 +35,7 @@ pub mod signalk;
 pub mod stats;
 pub mod status_line;
 pub mod tap;
+pub mod tty_read;
 
 use crate::config::{Config, ConfigError};
 use headingd_core::pipeline::Pipeline;

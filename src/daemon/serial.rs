@@ -2,7 +2,8 @@
 //!
 //! Opens the configured path (8N1, no flow control, exclusive: TIOCEXCL and
 //! an exclusive lock), reads with a short timeout (a timeout means "no
-//! data": it is when control messages and staleness are looked at), stamps
+//! data": it is when control messages and staleness are looked at), in one
+//! `read` per wake-up where the wait allows ([`super::tty_read`]), stamps
 //! each read with the host time, runs the pure core and writes the encoded
 //! lines straight into the clients' sockets through the [`Hub`], which
 //! never blocks.
@@ -18,6 +19,7 @@ use super::hub::{Batch, Hub};
 use super::notify::Notifier;
 use super::stats::Stats;
 use super::status_line::{Counters, StatusLine};
+use super::tty_read;
 use super::Line;
 use crate::config::Config;
 use crate::statefile::Saver;
@@ -28,6 +30,7 @@ use headingd_core::report::Record;
 use headingd_core::report::{DeviceState, Status};
 use serialport::{DataBits, FlowControl, Parity, SerialPort, StopBits, TTYPort};
 use std::io::{self, Read};
+use std::os::unix::io::AsRawFd;
 use std::sync::mpsc;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -455,20 +458,28 @@ impl Reader<'_> {
         let mut records = Vec::new();
         let window = self.cfg.service.batch;
         let idle_timeout = self.read_timeout();
+        let fd = port.as_raw_fd();
+        // one system call per wake-up, where the wait allows it
+        let timed = match tty_read::set_timed_reads(fd) {
+            Ok(()) => true,
+            Err(e) => {
+                tracing::debug!(error = %e, "cannot set timed reads; polling before each read");
+                false
+            }
+        };
         // when the lines gathered so far are due to leave
         let mut due: Option<Instant> = None;
         // the last read found bytes
         let mut streaming = false;
+        // when the last read returned
+        let mut now = Instant::now();
         loop {
             if let Some(s) = self.saver.as_mut() {
                 let p = &self.pipeline;
                 let trusted = p.calibrator().status() == MagStatus::Normal;
-                s.maybe_save(
-                    Instant::now(),
-                    p.calibrator().counters().learned,
-                    trusted,
-                    || p.calibration_state(),
-                );
+                s.maybe_save(now, p.calibrator().counters().learned, trusted, || {
+                    p.calibration_state()
+                });
             }
             match control.try_recv() {
                 Ok(c) => {
@@ -498,11 +509,23 @@ impl Reader<'_> {
                 }
                 None => idle_timeout,
             };
-            if port.timeout() != timeout {
-                let _ = port.set_timeout(timeout);
-            }
-            let read = port.read(&mut buf);
-            let now = Instant::now();
+            // A timed read waits up to tty_read::WAIT, which may be longer
+            // than the idle timeout: only while staleness is further off.
+            let read = if timed
+                && due.is_none()
+                && self
+                    .tracker
+                    .until_stale(now)
+                    .is_none_or(|d| d >= tty_read::WAIT)
+            {
+                tty_read::read(fd, &mut buf, now)
+            } else {
+                if port.timeout() != timeout {
+                    let _ = port.set_timeout(timeout);
+                }
+                port.read(&mut buf)
+            };
+            now = Instant::now();
             let result = match read {
                 Ok(0) => Err(io::Error::new(io::ErrorKind::UnexpectedEof, "end of file")),
                 Ok(n) => {
