@@ -66,9 +66,9 @@ impl StatusLine {
         out.extend_from_slice(head);
         let d = &c.decode;
         // writing into a Vec does not fail
-        let _ = write!(
+        let _ = writeln!(
             out,
-            ",\"bytes_read\":{},\"frames\":{},\"dropped_bytes\":{},\"dropped\":{{\"bad_header\":{},\"unknown_type\":{},\"bad_checksum\":{},\"bad_length\":{},\"malformed\":{}}}}}\n",
+            ",\"bytes_read\":{},\"frames\":{},\"dropped_bytes\":{},\"dropped\":{{\"bad_header\":{},\"unknown_type\":{},\"bad_checksum\":{},\"bad_length\":{},\"malformed\":{}}}}}",
             c.bytes_read,
             d.frames,
             d.dropped_bytes(),
