@@ -51,7 +51,7 @@ pub fn read(fd: RawFd, buf: &mut [u8], since: Instant) -> io::Result<usize> {
         return Ok(n as usize);
     }
     if n < 0 {
-        return Err(io::Error::last_os_error());
+        return Err(os_error(io::Error::last_os_error()));
     }
     let mut p = libc::pollfd {
         fd,
@@ -61,7 +61,7 @@ pub fn read(fd: RawFd, buf: &mut [u8], since: Instant) -> io::Result<usize> {
     // SAFETY: one pollfd, no wait.
     let r = unsafe { libc::poll(&mut p, 1, 0) };
     if r < 0 {
-        return Err(io::Error::last_os_error());
+        return Err(os_error(io::Error::last_os_error()));
     }
     if r > 0 && p.revents & (libc::POLLHUP | libc::POLLERR | libc::POLLNVAL) != 0 {
         return Err(io::Error::new(io::ErrorKind::BrokenPipe, "Broken pipe"));
@@ -77,6 +77,17 @@ pub fn read(fd: RawFd, buf: &mut [u8], since: Instant) -> io::Result<usize> {
         io::ErrorKind::TimedOut,
         "Operation timed out",
     ))
+}
+
+/// A system error worded as serialport words it, the system's text without
+/// " (os error N)": clients see the same STATUS error as before.
+fn os_error(e: io::Error) -> io::Error {
+    let text = e.to_string();
+    let text = match text.rfind(" (os error ") {
+        Some(i) => text[..i].to_string(),
+        None => text,
+    };
+    io::Error::new(e.kind(), text)
 }
 
 #[cfg(test)]
@@ -109,6 +120,14 @@ mod tests {
         }
         set_timed_reads(s.as_raw_fd()).unwrap();
         (m, s)
+    }
+
+    #[test]
+    fn an_error_reads_as_serialport_put_it() {
+        let e = os_error(io::Error::from_raw_os_error(libc::EIO));
+        assert_eq!(e.to_string(), "Input/output error");
+        let e = os_error(io::Error::from_raw_os_error(libc::EINTR));
+        assert_eq!(e.kind(), io::ErrorKind::Interrupted);
     }
 
     #[test]
