@@ -2,7 +2,8 @@
 //!
 //! Opens the configured path (8N1, no flow control, exclusive: TIOCEXCL and
 //! an exclusive lock), reads with a short timeout (a timeout means "no
-//! data": it is when control messages and staleness are looked at), stamps
+//! data": it is when control messages and staleness are looked at), in one
+//! `read` per wake-up where the wait allows ([`super::tty_read`]), stamps
 //! each read with the host time, runs the pure core and writes the encoded
 //! lines straight into the clients' sockets through the [`Hub`], which
 //! never blocks.
@@ -17,6 +18,8 @@ use super::device::{self, Backoff, Complaints, Tracker};
 use super::hub::{Batch, Hub};
 use super::notify::Notifier;
 use super::stats::Stats;
+use super::status_line::{Counters, StatusLine};
+use super::tty_read;
 use super::Line;
 use crate::config::Config;
 use crate::statefile::Saver;
@@ -27,6 +30,7 @@ use headingd_core::report::Record;
 use headingd_core::report::{DeviceState, Status};
 use serialport::{DataBits, FlowControl, Parity, SerialPort, StopBits, TTYPort};
 use std::io::{self, Read};
+use std::os::unix::io::AsRawFd;
 use std::sync::mpsc;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -96,7 +100,7 @@ pub fn run(
         cal_log: Default::default(),
         at_open: Default::default(),
         timing_told: (None, 0, Instant::now()),
-        last_status: None,
+        status_line: None,
         dropped_told: (0, Instant::now()),
     };
     r.announce();
@@ -174,7 +178,7 @@ struct Reader<'a> {
     timing_told: (Option<f64>, u64, Instant),
     /// The last STATUS announced (its state, error and time), and the
     /// dropped bytes the last one sent to clients carried, and when.
-    last_status: Option<Status>,
+    status_line: Option<StatusLine>,
     dropped_told: (u64, Instant),
 }
 
@@ -210,13 +214,12 @@ impl Reader<'_> {
             s.lost_cycles = Some(tb.lost_cycles());
         }
         self.timing_told = (tb.rate_hz(), tb.lost_cycles(), Instant::now());
-        let decode = self.pipeline.counters().decode;
-        s.set_counters(Stats::get(&self.out.stats.bytes_read), &decode);
-        self.dropped_told = (decode.dropped_bytes(), Instant::now());
-        let mut buf = Vec::with_capacity(320);
-        s.write_json(&mut buf);
-        self.out.hub.send_status(&buf);
-        self.last_status = Some(s.clone());
+        let counters = self.counters();
+        self.dropped_told = (counters.decode.dropped_bytes(), Instant::now());
+        let mut line = StatusLine::new(&s);
+        line.set_counters(counters);
+        self.out.hub.send_status(&line);
+        self.status_line = Some(line);
         Stats::add(&self.out.stats.status_changes, 1);
         tracing::info!(
             device = %self.cfg.device_path.display(),
@@ -254,21 +257,27 @@ impl Reader<'_> {
         }
     }
 
+    /// Bytes read and the decoder's counts now.
+    fn counters(&self) -> Counters {
+        Counters {
+            bytes_read: Stats::get(&self.out.stats.bytes_read),
+            decode: self.pipeline.counters().decode,
+        }
+    }
+
     /// The last STATUS with today's counters: sent to every client, or
-    /// only kept for clients connecting later.
+    /// only the counters kept for clients connecting later.
     fn publish_counters(&mut self, send: bool) {
-        let Some(mut s) = self.last_status.clone() else {
+        let counters = self.counters();
+        let Some(line) = self.status_line.as_mut() else {
             return;
         };
-        let decode = self.pipeline.counters().decode;
-        s.set_counters(Stats::get(&self.out.stats.bytes_read), &decode);
-        let mut buf = Vec::with_capacity(320);
-        s.write_json(&mut buf);
         if send {
-            self.out.hub.send_status(&buf);
+            line.set_counters(counters);
+            self.out.hub.send_status(line);
             Stats::add(&self.out.stats.status_changes, 1);
         } else {
-            self.out.hub.keep_status(&buf);
+            self.out.hub.keep_counters(counters);
         }
     }
 
@@ -449,20 +458,28 @@ impl Reader<'_> {
         let mut records = Vec::new();
         let window = self.cfg.service.batch;
         let idle_timeout = self.read_timeout();
+        let fd = port.as_raw_fd();
+        // one system call per wake-up, where the wait allows it
+        let timed = match tty_read::set_timed_reads(fd) {
+            Ok(()) => true,
+            Err(e) => {
+                tracing::debug!(error = %e, "cannot set timed reads; polling before each read");
+                false
+            }
+        };
         // when the lines gathered so far are due to leave
         let mut due: Option<Instant> = None;
         // the last read found bytes
         let mut streaming = false;
+        // when the last read returned
+        let mut now = Instant::now();
         loop {
             if let Some(s) = self.saver.as_mut() {
                 let p = &self.pipeline;
                 let trusted = p.calibrator().status() == MagStatus::Normal;
-                s.maybe_save(
-                    Instant::now(),
-                    p.calibrator().counters().learned,
-                    trusted,
-                    || p.calibration_state(),
-                );
+                s.maybe_save(now, p.calibrator().counters().learned, trusted, || {
+                    p.calibration_state()
+                });
             }
             match control.try_recv() {
                 Ok(c) => {
@@ -492,11 +509,23 @@ impl Reader<'_> {
                 }
                 None => idle_timeout,
             };
-            if port.timeout() != timeout {
-                let _ = port.set_timeout(timeout);
-            }
-            let read = port.read(&mut buf);
-            let now = Instant::now();
+            // A timed read waits up to tty_read::WAIT, which may be longer
+            // than the idle timeout: only while staleness is further off.
+            let read = if timed
+                && due.is_none()
+                && self
+                    .tracker
+                    .until_stale(now)
+                    .is_none_or(|d| d >= tty_read::WAIT)
+            {
+                tty_read::read(fd, &mut buf, now)
+            } else {
+                if port.timeout() != timeout {
+                    let _ = port.set_timeout(timeout);
+                }
+                port.read(&mut buf)
+            };
+            now = Instant::now();
             let result = match read {
                 Ok(0) => Err(io::Error::new(io::ErrorKind::UnexpectedEof, "end of file")),
                 Ok(n) => {
