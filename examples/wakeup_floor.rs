@@ -1,7 +1,8 @@
 //! The floor of one serial wake-up on this machine (a measurement, not a
 //! test): what the daemon's serial loop costs when it does nothing else.
-//! A thread reads a pty (termios `VMIN = 0`, `VTIME = 1`, as the daemon
-//! does) and, for each read with bytes, sends a 600-byte line to a unix
+//! A thread reads a pty with the daemon's own timed read (termios
+//! `VMIN = 0`, `VTIME = 1`, [`headingd::daemon::tty_read`]) and, for each
+//! read with bytes, sends a 600-byte line to a unix
 //! socket whose reader waits; a writer puts 66 bytes (a cycle) into the pty
 //! every 1/rate s. Prints the reading thread's CPU per wake-up, from
 //! `/proc/self/task/TID/schedstat`.
@@ -12,8 +13,9 @@
 //! ```
 //! `--poll` waits in `ppoll` before each read (the `serialport` crate's way).
 
+use headingd::daemon::tty_read;
 use std::io::{Read, Write};
-use std::os::unix::io::{AsRawFd, FromRawFd};
+use std::os::unix::io::AsRawFd;
 use std::os::unix::net::UnixStream;
 use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 use std::sync::Arc;
@@ -34,34 +36,6 @@ fn args() -> (u32, u64, bool) {
     )
 }
 
-/// A pty pair (master, slave), the slave raw with `VMIN = 0`, `VTIME = 1`.
-fn pty() -> (std::fs::File, std::fs::File) {
-    let (mut m, mut s) = (0, 0);
-    // SAFETY: openpty writes two descriptors; no name, termios or size.
-    let r = unsafe {
-        libc::openpty(
-            &mut m,
-            &mut s,
-            std::ptr::null_mut(),
-            std::ptr::null(),
-            std::ptr::null(),
-        )
-    };
-    assert_eq!(r, 0, "openpty: {}", std::io::Error::last_os_error());
-    // SAFETY: both descriptors were just opened and are owned here.
-    let (m, s) = unsafe { (std::fs::File::from_raw_fd(m), std::fs::File::from_raw_fd(s)) };
-    // SAFETY: a termios read from the slave, made raw, two fields set.
-    unsafe {
-        let mut t: libc::termios = std::mem::zeroed();
-        assert_eq!(libc::tcgetattr(s.as_raw_fd(), &mut t), 0);
-        libc::cfmakeraw(&mut t);
-        t.c_cc[libc::VMIN] = 0;
-        t.c_cc[libc::VTIME] = 1;
-        assert_eq!(libc::tcsetattr(s.as_raw_fd(), libc::TCSANOW, &t), 0);
-    }
-    (m, s)
-}
-
 /// A thread's CPU time so far, ns.
 fn cpu_ns(tid: i32) -> u64 {
     let s = std::fs::read_to_string(format!("/proc/self/task/{tid}/schedstat")).unwrap();
@@ -70,7 +44,9 @@ fn cpu_ns(tid: i32) -> u64 {
 
 fn main() {
     let (rate, seconds, poll) = args();
-    let (mut master, mut slave) = pty();
+    // a raw pty pair, the slave read as the daemon reads its port
+    let (mut master, slave) = serialport::TTYPort::pair().expect("a pty pair");
+    tty_read::set_timed_reads(slave.as_raw_fd()).expect("timed reads");
     let (ours, mut theirs) = UnixStream::pair().unwrap();
     ours.set_nonblocking(true).unwrap();
     let done = Arc::new(AtomicBool::new(false));
@@ -114,7 +90,7 @@ fn main() {
                         continue;
                     }
                 }
-                if matches!(slave.read(&mut buf), Ok(n) if n > 0) {
+                if matches!(tty_read::read(fd, &mut buf, Instant::now()), Ok(n) if n > 0) {
                     let _ = out.write(&line);
                     wakeups += 1;
                 }
