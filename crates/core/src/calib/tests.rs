@@ -1,4 +1,5 @@
 use super::batch::BatchLs;
+use super::rls::RlsSettings;
 use super::*;
 use crate::calib::spiral;
 use nalgebra::Matrix3;
