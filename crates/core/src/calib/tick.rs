@@ -1,0 +1,230 @@
+//! Once a second of sample time: the `als` solve and the adoption of
+//! the fits it gives, the adoption of a re-learnt calibration, and the
+//! stability, coverage and trust judged from the calibration in use.
+
+use super::als::{self, StagedAls};
+use super::disturbance::Detector;
+use super::model::Calibration;
+use super::rules::{
+    determined_fit, judge_rls, offset_within_field, predicts_better, trusted_als, CLEARLY_BETTER,
+    WIDE_COVERAGE,
+};
+use super::{coverage, home, uncertainty, Calibrator, Engine, MIN_POINTS};
+use crate::time::Timestamp;
+use nalgebra::Vector3;
+
+impl Calibrator {
+    /// Once per second of sample time: solve (`als`), remember the
+    /// calibration, measure how far it moved, judge coverage and the state.
+    pub(super) fn tick(&mut self, time: Timestamp, raw: &Vector3<f64>) {
+        if let Some(last) = self.last_tick {
+            if time >= last && time.secs_since(last) < 1.0 {
+                return;
+            }
+            if time < last {
+                // time went backwards (a new stream): start the window again
+                self.history.clear();
+            }
+        }
+        self.last_tick = Some(time);
+        if self.fixed {
+            return;
+        }
+        let scale = self.scale.unwrap_or(1.0);
+        let field = self.cfg.field_strength;
+        let var = self
+            .noise_var()
+            .unwrap_or([0.0; 3])
+            .map(|v| v / (scale * scale));
+        let spread = self.spread();
+        if let Engine::Als(a) = &mut self.engine {
+            if self.counters.learned != self.learned_at_tick && self.coverage.points() >= MIN_POINTS
+            {
+                self.learned_at_tick = self.counters.learned;
+                let prior = StagedAls::prior_of(self.current.as_ref(), scale, field);
+                match a.solve(&var, scale, field, &prior, &self.up, raw) {
+                    Some(s)
+                        if determined_fit(&s, self.cfg.n_bound_deg)
+                            && (self.determined
+                                || predicts_better(a.predictors.rms(s.stage), spread))
+                            && (offset_within_field(&s.calibration, field)
+                                || self
+                                    .coverage
+                                    .fraction(|h| s.calibration.apply(&(h * scale)))
+                                    >= WIDE_COVERAGE) =>
+                    {
+                        let clearly_better = matches!(
+                            (spread, a.predictors.rms(s.stage)),
+                            (Some(st), Some(f)) if st >= CLEARLY_BETTER * f
+                        );
+                        // the stand-in is in use (nothing determined yet, or
+                        // it was confirmed): measured by the misfit
+                        let stand_in = (!self.determined || self.confirmed_stand_in)
+                            .then(|| self.prior_or_uncorrected(scale))
+                            .filter(|_| self.cfg.prior.is_none() && !clearly_better);
+                        let within = stand_in.map(|c| {
+                            let b = s.calibration.apply(raw);
+                            let d = uncertainty::heading_difference_deg(
+                                &s.calibration,
+                                &c,
+                                &self.up,
+                                &b,
+                            );
+                            (c, d)
+                        });
+                        match within {
+                            // a fit no better than the stand-in, agreeing with
+                            // it: the stand-in is served, with the fit's
+                            // uncertainty (and at least half the difference)
+                            Some((c, d)) if d <= 2.0 * s.sigma_deg => {
+                                self.adopt(&s);
+                                self.current = Some(c);
+                                self.sigma_deg = Some(s.sigma_deg.max(d / 2.0));
+                                self.confirmed_stand_in = true;
+                                self.replaced_poor_stand_in = false;
+                            }
+                            _ => {
+                                if !self.determined {
+                                    self.replaced_poor_stand_in = clearly_better;
+                                }
+                                self.adopt(&s);
+                                self.confirmed_stand_in = false;
+                            }
+                        }
+                        if !self.determined {
+                            // the misfit so far measured the stand-in
+                            self.misfit_sq = None;
+                            self.misfit_mean = None;
+                        }
+                        self.determined = true;
+                    }
+                    // what the data do not determine is not served: the
+                    // prior (or the last good fit) stays
+                    _ => self.counters.unusable_fits += 1,
+                }
+            }
+        }
+        self.challenge(time, raw, &var);
+        let Some(cur) = self.current else { return };
+        self.history.push_back((time, cur));
+        let window = self.cfg.stability_window_s;
+        while self.history.len() > 2 && time.secs_since(self.history[1].0) >= window {
+            self.history.pop_front();
+        }
+        let (oldest_t, oldest) = self.history[0];
+        self.change_deg = if time.secs_since(oldest_t) >= window {
+            Some(self.direction_change_deg(&cur, &oldest, field))
+        } else {
+            None
+        };
+        // Walking every remembered point costs more than the rest of a
+        // tick: redo it when the memory grew, else every tenth tick (the
+        // calibration it is judged with moves slowly by then).
+        self.coverage_ticks += 1;
+        if self.coverage.points() != self.coverage_points || self.coverage_ticks >= 10 {
+            self.coverage_points = self.coverage.points();
+            self.coverage_ticks = 0;
+            self.coverage_fraction = self.coverage.fraction_at(&cur, scale);
+        }
+        let was_trusted = self.trusted;
+        self.trusted = match self.engine {
+            Engine::Rls(_) => judge_rls(&self.cfg, &self.quality()),
+            Engine::Als(_) => {
+                self.determined
+                    && trusted_als(self.sigma_deg, self.sigma_fit_deg, &self.cfg, self.trusted)
+            }
+            // the user vouches for a calibration given as it is
+            Engine::Fixed => true,
+        };
+        if self.trusted && !was_trusted && !self.given {
+            // what the test learned so far (the dip, a disturbance under
+            // way) was judged against fits not yet trusted
+            self.detector = Detector::expecting(self.cfg.expected_dip_deg);
+        }
+    }
+
+    /// The largest turn `cur` gives, against `oldest`, to the raw readings
+    /// that `cur` calibrates to the bin centres at `field`
+    /// ([`Calibration::max_direction_change_deg`]). The same two
+    /// calibrations give the same figure, so the last one is kept with
+    /// their bit patterns and given again while neither changes (once the
+    /// fit has settled, at every tick).
+    fn direction_change_deg(&mut self, cur: &Calibration, oldest: &Calibration, field: f64) -> f64 {
+        let mut key = [0u64; 25];
+        key[..12].copy_from_slice(&cur.bits());
+        key[12..24].copy_from_slice(&oldest.bits());
+        key[24] = field.to_bits();
+        if let Some((k, v)) = &self.change_memo {
+            if *k == key {
+                return *v;
+            }
+        }
+        // `unapply` of every centre, its inverse made once
+        let v = match cur.m.try_inverse() {
+            Some(inv) => {
+                let probes = coverage::centres().map(|u| inv * (u * field) + cur.h0);
+                cur.max_direction_change_deg(oldest, &probes)
+            }
+            None => cur.max_direction_change_deg(oldest, &[]),
+        };
+        self.change_memo = Some((key, v));
+        v
+    }
+
+    /// How far the recent field's magnitude spreads about its own mean,
+    /// relative RMS: the uncorrected stand-in's misfit to a sphere of its
+    /// own radius (the scale set at rest need not be the field's elsewhere,
+    /// and a wrong radius turns no heading).
+    fn spread(&self) -> Option<f64> {
+        let (sq, mean) = (self.misfit_sq?, self.misfit_mean?);
+        Some((sq - mean * mean).max(0.0).sqrt())
+    }
+
+    /// Serves the solution `s`: its calibration, stage and figures.
+    fn adopt(&mut self, s: &als::Solution) {
+        self.current = Some(s.calibration);
+        self.stage = Some(s.stage);
+        self.sigma_deg = Some(s.sigma_deg);
+        self.sigma_fit_deg = Some(s.sigma_fit_deg);
+        self.misfit = Some(s.misfit);
+        self.misfit_floor = Some(s.misfit_floor);
+    }
+
+    /// Once a second: replaces the calibration by the challenger's when
+    /// the change it learned has lasted and is determined.
+    fn challenge(&mut self, time: Timestamp, raw: &Vector3<f64>, var: &[f64; 3]) {
+        let (Engine::Als(_), Some(ch)) = (&self.engine, &mut self.challenger) else {
+            return;
+        };
+        let scale = self.scale.unwrap_or(1.0);
+        let field = self.cfg.field_strength;
+        let Some(s) = ch.verdict(var, scale, field, self.cfg.n_bound_deg, &self.up, raw, time)
+        else {
+            return;
+        };
+        let Some(ch) = self.challenger.take() else {
+            return;
+        };
+        if self.home.is_none() && self.cfg.relearn_keep_s > 0.0 {
+            // the vehicle's own calibration, should the change go away
+            self.home = Some(home::Home::new(home::Saved::of(self), time, ch.side()));
+        }
+        let (als, coverage) = ch.into_parts();
+        self.engine = Engine::Als(als);
+        self.coverage = coverage;
+        self.coverage_points = 0;
+        self.previous = self.current;
+        self.adopt(&s);
+        self.determined = true;
+        self.confirmed_stand_in = false;
+        self.given = false;
+        self.trusted = false;
+        self.misfit_sq = None;
+        self.misfit_mean = None;
+        self.history.clear();
+        self.learned_at_tick = self.counters.learned;
+        self.detector = Detector::expecting(self.cfg.expected_dip_deg);
+        self.turning.forget();
+        self.counters.relearned += 1;
+    }
+}
