@@ -19,195 +19,43 @@
 
 pub mod als;
 pub mod batch;
+mod config;
 pub mod coverage;
 pub mod disturbance;
 pub mod ellipsoid;
 mod home;
+mod learn;
 pub mod model;
 pub mod noise;
+mod persist;
 pub mod relearn;
 mod rest;
 pub mod rls;
+mod rules;
 pub mod state;
+mod status;
+mod tick;
 mod turning;
 pub mod uncertainty;
 
 use crate::time::Timestamp;
 use als::params::Stage;
-use als::{AlsSettings, StagedAls};
+use als::StagedAls;
+pub use config::{CalibratorConfig, EstimatorKind};
 use coverage::Coverage;
 use disturbance::{Detector, Disturbance, DisturbanceConfig};
+use learn::Seen;
 pub use model::Calibration;
 use nalgebra::Vector3;
 use noise::NoiseEstimator;
-use rls::{PaperRls, RlsSettings};
+use rls::PaperRls;
+pub use rules::{
+    determined_fit, judge_rls, offset_within_field, plausible, plausible_shape, predicts_better,
+    trusted_als, ADOPT_BOUND_DEG, CLEARLY_BETTER, CONVERGED_DEG, HOLD_FACTOR, MAX_AXIS_RATIO,
+    MAX_OFFSET_FIELDS, WIDE_COVERAGE,
+};
+pub use status::{CalCounters, MagStatus, Quality};
 use std::collections::VecDeque;
-
-/// Which estimator learns the calibration.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum EstimatorKind {
-    /// The paper's recursive least squares.
-    Rls,
-    /// Staged adjusted least squares (the default).
-    Als,
-    /// A calibration from elsewhere (the factory, MotionCal, Magneto), used
-    /// as it is: nothing is learned.
-    Fixed,
-}
-
-impl EstimatorKind {
-    /// The name in the configuration and the state file.
-    pub fn name(self) -> &'static str {
-        match self {
-            EstimatorKind::Rls => "rls",
-            EstimatorKind::Als => "als",
-            EstimatorKind::Fixed => "fixed",
-        }
-    }
-}
-
-/// What the calibrator is configured with.
-#[derive(Clone, Debug, PartialEq)]
-pub struct CalibratorConfig {
-    /// Local field strength in output units (1 = normalised).
-    pub field_strength: f64,
-    /// The field's dip where the vehicle is (World Magnetic Model), if known:
-    /// the disturbance test uses it from the start instead of learning it.
-    pub expected_dip_deg: Option<f64>,
-    /// Counts divided out before fitting; `None` = the magnitude of the
-    /// first reading the next one agrees with.
-    pub scale_counts: Option<f64>,
-    /// Which estimator learns the calibration.
-    pub estimator: EstimatorKind,
-    /// The paper's recursion's settings.
-    pub rls: RlsSettings,
-    /// The staged least squares' settings.
-    pub als: AlsSettings,
-    /// Magnetometer noise σ per axis, counts; `None` = estimated online.
-    pub noise_counts: Option<f64>,
-    /// `als`: "N" when the predicted heading error, as a 95 % bound (2σ), is
-    /// under this, degrees.
-    pub n_bound_deg: f64,
-    /// A calibration given by the user (counts in, output units out): what
-    /// `fixed` serves, and the prior `als` serves until the data determine
-    /// a fit of their own.
-    pub prior: Option<Calibration>,
-    /// `als`: once calibrated, samples whose field is off by more than this
-    /// (% of the field) are not learned from.
-    pub gate_pct: f64,
-    /// When the field counts as disturbed.
-    pub disturbance: DisturbanceConfig,
-    /// `rls`: fraction of direction bins that must have been seen for "N".
-    pub min_coverage: f64,
-    /// `rls`: largest RMS misfit, % of the field, for "N".
-    pub max_residual_pct: f64,
-    /// `rls`: largest turn of any direction over the stability window, degrees.
-    pub max_change_deg: f64,
-    /// Stability window, seconds of sample time.
-    pub stability_window_s: f64,
-    /// `als`: seconds of sample time a re-learnt calibration stays
-    /// provisional: the one it replaced is kept (and comes back if the
-    /// field fits it again), and `mag_st` says the field is disturbed.
-    /// 0 accepts a re-learnt calibration at once.
-    pub relearn_keep_s: f64,
-}
-
-impl Default for CalibratorConfig {
-    fn default() -> CalibratorConfig {
-        CalibratorConfig {
-            field_strength: 1.0,
-            expected_dip_deg: None,
-            scale_counts: None,
-            estimator: EstimatorKind::Als,
-            rls: RlsSettings::default(),
-            als: AlsSettings::default(),
-            noise_counts: None,
-            n_bound_deg: 3.0,
-            prior: None,
-            gate_pct: 15.0,
-            disturbance: DisturbanceConfig::default(),
-            min_coverage: 0.5,
-            max_residual_pct: 2.0,
-            max_change_deg: 0.25,
-            stability_window_s: 10.0,
-            relearn_keep_s: 300.0,
-        }
-    }
-}
-
-/// The calibration state as clients see it (`mag_st`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-pub enum MagStatus {
-    /// "C": calibrating; a heading, if present, is not yet trusted.
-    Calibrating,
-    /// "N": calibrated by the documented rule.
-    Normal,
-    /// "L": the field is weaker than learned (a disturbance).
-    Low,
-    /// "P": the field is stronger than learned (a disturbance).
-    High,
-}
-
-impl MagStatus {
-    /// The status letter on the wire (`mag_st`).
-    pub fn letter(self) -> &'static str {
-        match self {
-            MagStatus::Calibrating => "C",
-            MagStatus::Normal => "N",
-            MagStatus::Low => "L",
-            MagStatus::High => "P",
-        }
-    }
-}
-
-/// Counters of what happened to samples.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub struct CalCounters {
-    /// Samples the estimator learned from.
-    pub learned: u64,
-    /// Refused: not finite, or all zero.
-    pub rejected_invalid: u64,
-    /// Refused: field magnitude implausible for a trusted calibration, or
-    /// (before the scale is known) a reading the next did not confirm.
-    pub rejected_magnitude: u64,
-    /// Refused: that part of raw space is already well sampled.
-    pub rejected_duplicate: u64,
-    /// Refused: during a detected disturbance.
-    pub rejected_disturbance: u64,
-    /// Estimator results refused as a calibration (kept the last good one).
-    pub unusable_fits: u64,
-    /// Calibrations replaced by one learnt after a lasting change of the
-    /// field ([`relearn`]).
-    #[serde(default)]
-    pub relearned: u64,
-}
-
-/// The figures behind the state, for the CAL record.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Quality {
-    /// Share of field directions seen, 0 to 1.
-    pub coverage: f64,
-    /// RMS misfit of the recent field to the fitted sphere, % of the field.
-    pub residual_pct: Option<f64>,
-    /// How far the last update turned the calibration's directions, degrees.
-    pub change_deg: Option<f64>,
-    /// The model stage in use (`als`).
-    pub stage: Option<Stage>,
-    /// Predicted heading error from the calibration, 1σ, degrees.
-    pub heading_sigma_deg: Option<f64>,
-    /// Its part that more data would shrink (the fit's own spread), 1σ,
-    /// degrees.
-    pub heading_sigma_fit_deg: Option<f64>,
-    /// RMS relative misfit of the learned samples to the fitted model.
-    pub model_misfit: Option<f64>,
-    /// The part of it the full model leaves too.
-    pub misfit_floor: Option<f64>,
-    /// Noise σ per axis in use, counts.
-    pub noise_counts: Option<[f64; 3]>,
-    /// The disturbance test's judgement.
-    pub disturbance: Disturbance,
-}
 
 /// One per calibrator: the size difference between variants costs nothing.
 #[allow(clippy::large_enum_variant)]
@@ -300,39 +148,20 @@ pub use rest::{LARGE_CHANGE, REST_KNOWN_S, REST_REF_S, STILL_TURN_DEG, STILL_VEC
 /// the prior is served until a fit is determined.
 pub const MIN_POINTS: usize = 9;
 
-/// Largest change between two consecutive readings, as a fraction of
-/// their magnitude, for the second to confirm the first.
-const JUMP_FRACTION: f64 = 0.5;
-/// Readings after which, if no two consecutive ones agreed, the scale is
-/// their median magnitude.
-const SCALE_READINGS: usize = 10;
-
-/// One reading as the calibrator judged it, kept until it is learned from.
-#[derive(Clone, Copy, Debug)]
-struct Seen {
-    raw: Vector3<f64>,
-    /// The judgement served.
-    dist: Disturbance,
-    /// The disturbance test's own (`dist` may hold a change past it).
-    flagged: Disturbance,
-    ratio: f64,
-    /// Whether a flagged reading is refused (the fit is trusted or given).
-    gating: bool,
-    time: Timestamp,
-}
-
-/// Whether two consecutive readings could both be the field (before the
-/// scale is known, the smaller magnitude is the scale).
-fn agree(a: &Vector3<f64>, b: &Vector3<f64>) -> bool {
-    (a - b).norm() <= JUMP_FRACTION * a.norm().min(b.norm())
-}
-
 /// Weight of the newest sample in the misfit average (about 100 samples).
 const MISFIT_WEIGHT: f64 = 0.01;
 
 /// "Not moving" for the noise estimate: change between samples, fraction of
 /// the normalisation scale (about 0.6° of rotation).
 const SLOW_FRACTION: f64 = 0.01;
+
+/// Disturbance margin per unit of relative misfit of the fit in use.
+const MISFIT_MARGIN: f64 = 6.5;
+/// The disturbance margin grows by this many noise σ of one reading.
+const NOISE_MARGIN_SIGMAS: f64 = 3.0;
+/// The misfit widens the margin to at most this, % of the field: a fit
+/// that bad has learned two fields (a change), not one noisy one.
+const MAX_WIDENED_PCT: f64 = 20.0;
 
 impl Calibrator {
     /// A calibrator with nothing learned (or the configured prior in use).
@@ -669,334 +498,12 @@ impl Calibrator {
         }
     }
 
-    /// Decides the normalisation scale from the first readings: the
-    /// magnitude of the first one the next reading agrees with (a bad frame
-    /// first is neither the scale nor learned from), or, when no two of the
-    /// first [`SCALE_READINGS`] agree (readings far apart, as a scattered
-    /// cloud gives), their median magnitude, learning those near it.
-    fn settle_scale(&mut self, seen: Seen) {
-        if let Some(last) = self.unconfirmed.last().copied() {
-            if agree(&last.raw, &seen.raw) {
-                let scale = last.raw.norm();
-                self.scale = Some(scale);
-                self.reject_unconfirmed(self.unconfirmed.len() as u64 - 1);
-                self.learn(&last, scale);
-                self.learn(&seen, scale);
-                return;
-            }
-        }
-        self.unconfirmed.push(seen);
-        if self.unconfirmed.len() < SCALE_READINGS {
-            return;
-        }
-        let mut norms: Vec<f64> = self.unconfirmed.iter().map(|s| s.raw.norm()).collect();
-        norms.sort_by(f64::total_cmp);
-        let scale = norms[norms.len() / 2];
-        self.scale = Some(scale);
-        for s in std::mem::take(&mut self.unconfirmed) {
-            let n = s.raw.norm();
-            if n >= 0.5 * scale && n <= 2.0 * scale {
-                self.learn(&s, scale);
-            } else {
-                self.reject_unconfirmed(1);
-            }
-        }
-    }
-
-    /// Counts readings refused before the scale was known.
-    fn reject_unconfirmed(&mut self, n: u64) {
-        self.unconfirmed.clear();
-        if !self.fixed {
-            self.counters.rejected_magnitude += n;
-        }
-    }
-
-    /// Learns from one reading (already judged by the disturbance test)
-    /// at the normalisation `scale`.
-    fn learn(&mut self, seen: &Seen, scale: f64) {
-        let Seen {
-            raw,
-            dist,
-            flagged,
-            ratio,
-            gating,
-            time,
-        } = *seen;
-        let h = raw / scale;
-        let field = self.cfg.field_strength;
-        let rest_armed = self.rest.armed();
-        // while a large change from the field at rest lasts, what seems
-        // calm may be the change passing through the old magnitude
-        let refused = dist != Disturbance::None && gating
-            || self.rest.large_change(self.challenger.is_some());
-        match &mut self.engine {
-            _ if self.fixed => {}
-            Engine::Rls(r) => {
-                // the paper learns from every sample
-                r.update(&h);
-                self.counters.learned += 1;
-                self.coverage.add(&h);
-                if self.coverage.points() >= MIN_POINTS {
-                    match r.quadric().to_calibration(scale, field) {
-                        Ok(c) => self.current = Some(c),
-                        Err(_) => self.counters.unusable_fits += 1,
-                    }
-                }
-            }
-            Engine::Als(a) => {
-                if dist != Disturbance::None {
-                    // a change that lasts is learned on the side
-                    self.challenger
-                        .get_or_insert_with(|| {
-                            if rest_armed {
-                                relearn::Challenger::from_rest(a.settings, time)
-                            } else {
-                                relearn::Challenger::new(a.settings, time)
-                            }
-                        })
-                        .learn(&raw, &h, field, time, flagged);
-                } else if self.challenger.as_ref().is_some_and(|c| c.gone(time)) {
-                    self.challenger = None;
-                }
-                if !refused {
-                    a.observe(&raw, field);
-                }
-                if refused {
-                    self.counters.rejected_disturbance += 1;
-                } else if gating && ((ratio - 1.0) * 100.0).abs() > self.cfg.gate_pct {
-                    self.counters.rejected_magnitude += 1;
-                } else if self.coverage.count(&h) >= a.settings.duplicate_cap {
-                    self.counters.rejected_duplicate += 1;
-                } else {
-                    a.learn(&h);
-                    self.coverage.add(&h);
-                    self.counters.learned += 1;
-                }
-            }
-            Engine::Fixed => {}
-        }
-    }
-
     /// The noise variance per axis the estimator corrects for, counts².
     fn noise_var(&self) -> Option<[f64; 3]> {
         match self.cfg.noise_counts {
             Some(s) => Some([s * s; 3]),
             None => self.noise.variance(),
         }
-    }
-
-    /// Once per second of sample time: solve (`als`), remember the
-    /// calibration, measure how far it moved, judge coverage and the state.
-    fn tick(&mut self, time: Timestamp, raw: &Vector3<f64>) {
-        if let Some(last) = self.last_tick {
-            if time >= last && time.secs_since(last) < 1.0 {
-                return;
-            }
-            if time < last {
-                // time went backwards (a new stream): start the window again
-                self.history.clear();
-            }
-        }
-        self.last_tick = Some(time);
-        if self.fixed {
-            return;
-        }
-        let scale = self.scale.unwrap_or(1.0);
-        let field = self.cfg.field_strength;
-        let var = self
-            .noise_var()
-            .unwrap_or([0.0; 3])
-            .map(|v| v / (scale * scale));
-        let spread = self.spread();
-        if let Engine::Als(a) = &mut self.engine {
-            if self.counters.learned != self.learned_at_tick && self.coverage.points() >= MIN_POINTS
-            {
-                self.learned_at_tick = self.counters.learned;
-                let prior = StagedAls::prior_of(self.current.as_ref(), scale, field);
-                match a.solve(&var, scale, field, &prior, &self.up, raw) {
-                    Some(s)
-                        if determined_fit(&s, self.cfg.n_bound_deg)
-                            && (self.determined
-                                || predicts_better(a.predictors.rms(s.stage), spread))
-                            && (offset_within_field(&s.calibration, field)
-                                || self
-                                    .coverage
-                                    .fraction(|h| s.calibration.apply(&(h * scale)))
-                                    >= WIDE_COVERAGE) =>
-                    {
-                        let clearly_better = matches!(
-                            (spread, a.predictors.rms(s.stage)),
-                            (Some(st), Some(f)) if st >= CLEARLY_BETTER * f
-                        );
-                        // the stand-in is in use (nothing determined yet, or
-                        // it was confirmed): measured by the misfit
-                        let stand_in = (!self.determined || self.confirmed_stand_in)
-                            .then(|| self.prior_or_uncorrected(scale))
-                            .filter(|_| self.cfg.prior.is_none() && !clearly_better);
-                        let within = stand_in.map(|c| {
-                            let b = s.calibration.apply(raw);
-                            let d = uncertainty::heading_difference_deg(
-                                &s.calibration,
-                                &c,
-                                &self.up,
-                                &b,
-                            );
-                            (c, d)
-                        });
-                        match within {
-                            // a fit no better than the stand-in, agreeing with
-                            // it: the stand-in is served, with the fit's
-                            // uncertainty (and at least half the difference)
-                            Some((c, d)) if d <= 2.0 * s.sigma_deg => {
-                                self.adopt(&s);
-                                self.current = Some(c);
-                                self.sigma_deg = Some(s.sigma_deg.max(d / 2.0));
-                                self.confirmed_stand_in = true;
-                                self.replaced_poor_stand_in = false;
-                            }
-                            _ => {
-                                if !self.determined {
-                                    self.replaced_poor_stand_in = clearly_better;
-                                }
-                                self.adopt(&s);
-                                self.confirmed_stand_in = false;
-                            }
-                        }
-                        if !self.determined {
-                            // the misfit so far measured the stand-in
-                            self.misfit_sq = None;
-                            self.misfit_mean = None;
-                        }
-                        self.determined = true;
-                    }
-                    // what the data do not determine is not served: the
-                    // prior (or the last good fit) stays
-                    _ => self.counters.unusable_fits += 1,
-                }
-            }
-        }
-        self.challenge(time, raw, &var);
-        let Some(cur) = self.current else { return };
-        self.history.push_back((time, cur));
-        let window = self.cfg.stability_window_s;
-        while self.history.len() > 2 && time.secs_since(self.history[1].0) >= window {
-            self.history.pop_front();
-        }
-        let (oldest_t, oldest) = self.history[0];
-        self.change_deg = if time.secs_since(oldest_t) >= window {
-            Some(self.direction_change_deg(&cur, &oldest, field))
-        } else {
-            None
-        };
-        // Walking every remembered point costs more than the rest of a
-        // tick: redo it when the memory grew, else every tenth tick (the
-        // calibration it is judged with moves slowly by then).
-        self.coverage_ticks += 1;
-        if self.coverage.points() != self.coverage_points || self.coverage_ticks >= 10 {
-            self.coverage_points = self.coverage.points();
-            self.coverage_ticks = 0;
-            self.coverage_fraction = self.coverage.fraction_at(&cur, scale);
-        }
-        let was_trusted = self.trusted;
-        self.trusted = match self.engine {
-            Engine::Rls(_) => judge_rls(&self.cfg, &self.quality()),
-            Engine::Als(_) => {
-                self.determined
-                    && trusted_als(self.sigma_deg, self.sigma_fit_deg, &self.cfg, self.trusted)
-            }
-            // the user vouches for a calibration given as it is
-            Engine::Fixed => true,
-        };
-        if self.trusted && !was_trusted && !self.given {
-            // what the test learned so far (the dip, a disturbance under
-            // way) was judged against fits not yet trusted
-            self.detector = Detector::expecting(self.cfg.expected_dip_deg);
-        }
-    }
-
-    /// The largest turn `cur` gives, against `oldest`, to the raw readings
-    /// that `cur` calibrates to the bin centres at `field`
-    /// ([`Calibration::max_direction_change_deg`]). The same two
-    /// calibrations give the same figure, so the last one is kept with
-    /// their bit patterns and given again while neither changes (once the
-    /// fit has settled, at every tick).
-    fn direction_change_deg(&mut self, cur: &Calibration, oldest: &Calibration, field: f64) -> f64 {
-        let mut key = [0u64; 25];
-        key[..12].copy_from_slice(&cur.bits());
-        key[12..24].copy_from_slice(&oldest.bits());
-        key[24] = field.to_bits();
-        if let Some((k, v)) = &self.change_memo {
-            if *k == key {
-                return *v;
-            }
-        }
-        // `unapply` of every centre, its inverse made once
-        let v = match cur.m.try_inverse() {
-            Some(inv) => {
-                let probes = coverage::centres().map(|u| inv * (u * field) + cur.h0);
-                cur.max_direction_change_deg(oldest, &probes)
-            }
-            None => cur.max_direction_change_deg(oldest, &[]),
-        };
-        self.change_memo = Some((key, v));
-        v
-    }
-
-    /// How far the recent field's magnitude spreads about its own mean,
-    /// relative RMS: the uncorrected stand-in's misfit to a sphere of its
-    /// own radius (the scale set at rest need not be the field's elsewhere,
-    /// and a wrong radius turns no heading).
-    fn spread(&self) -> Option<f64> {
-        let (sq, mean) = (self.misfit_sq?, self.misfit_mean?);
-        Some((sq - mean * mean).max(0.0).sqrt())
-    }
-
-    /// Serves the solution `s`: its calibration, stage and figures.
-    fn adopt(&mut self, s: &als::Solution) {
-        self.current = Some(s.calibration);
-        self.stage = Some(s.stage);
-        self.sigma_deg = Some(s.sigma_deg);
-        self.sigma_fit_deg = Some(s.sigma_fit_deg);
-        self.misfit = Some(s.misfit);
-        self.misfit_floor = Some(s.misfit_floor);
-    }
-
-    /// Once a second: replaces the calibration by the challenger's when
-    /// the change it learned has lasted and is determined.
-    fn challenge(&mut self, time: Timestamp, raw: &Vector3<f64>, var: &[f64; 3]) {
-        let (Engine::Als(_), Some(ch)) = (&self.engine, &mut self.challenger) else {
-            return;
-        };
-        let scale = self.scale.unwrap_or(1.0);
-        let field = self.cfg.field_strength;
-        let Some(s) = ch.verdict(var, scale, field, self.cfg.n_bound_deg, &self.up, raw, time)
-        else {
-            return;
-        };
-        let Some(ch) = self.challenger.take() else {
-            return;
-        };
-        if self.home.is_none() && self.cfg.relearn_keep_s > 0.0 {
-            // the vehicle's own calibration, should the change go away
-            self.home = Some(home::Home::new(home::Saved::of(self), time, ch.side()));
-        }
-        let (als, coverage) = ch.into_parts();
-        self.engine = Engine::Als(als);
-        self.coverage = coverage;
-        self.coverage_points = 0;
-        self.previous = self.current;
-        self.adopt(&s);
-        self.determined = true;
-        self.confirmed_stand_in = false;
-        self.given = false;
-        self.trusted = false;
-        self.misfit_sq = None;
-        self.misfit_mean = None;
-        self.history.clear();
-        self.learned_at_tick = self.counters.learned;
-        self.detector = Detector::expecting(self.cfg.expected_dip_deg);
-        self.turning.forget();
-        self.counters.relearned += 1;
     }
 
     /// The calibration a re-learnt one replaced, if any.
@@ -1118,132 +625,6 @@ impl Calibrator {
         }
     }
 
-    /// Everything needed to continue after a restart.
-    pub fn snapshot(&self, device: &str, time: Timestamp) -> Option<state::CalState> {
-        if let Some(h) = &self.home {
-            // a provisional calibration is not saved: the kept one is
-            let mut kept = self.clone();
-            kept.home = None;
-            h.saved().clone().restore(&mut kept);
-            return kept.snapshot(device, time);
-        }
-        Some(state::CalState {
-            format: state::FORMAT,
-            estimator: self.cfg.estimator,
-            device: device.to_string(),
-            saved: time.to_string(),
-            scale_counts: self.scale?,
-            field_strength: self.cfg.field_strength,
-            counters: self.counters,
-            calibration: self.current.as_ref().map(state::SavedCalibration::of),
-            stage: self.stage,
-            sigma_deg: self.sigma_deg.filter(|s| s.is_finite()),
-            sigma_fit_deg: self.sigma_fit_deg.filter(|s| s.is_finite()),
-            misfit: self.misfit.filter(|m| m.is_finite()),
-            trusted: self.trusted,
-            engine: match &self.engine {
-                Engine::Rls(r) => state::EngineState::of_rls(r),
-                Engine::Als(a) => state::EngineState::Als(a.clone()),
-                Engine::Fixed => state::EngineState::Fixed,
-            },
-            cells: self.coverage.to_rows(),
-            noise: self.noise.clone(),
-            detector: self.detector.clone(),
-            gyro_bias_dps: None,
-            mounting: None,
-        })
-    }
-
-    /// The state of a calibrator given `cal` (counts in, output units out)
-    /// that has seen nothing yet: what `calibration import` saves, so the
-    /// daemon starts from it.
-    pub fn given_state(
-        cfg: CalibratorConfig,
-        cal: Calibration,
-        device: &str,
-        time: Timestamp,
-    ) -> Option<state::CalState> {
-        let sv = cal.m.singular_values().mean();
-        if !cal.is_finite() || !(sv > 0.0) {
-            return None;
-        }
-        let field = cfg.field_strength;
-        let mut c = Calibrator::new(CalibratorConfig {
-            prior: Some(cal),
-            ..cfg
-        });
-        // counts of the field's radius
-        c.scale = Some(field / sv);
-        c.current = Some(cal);
-        c.snapshot(device, time)
-    }
-
-    /// Continues from a saved state. Refused (with the reason) if it was
-    /// made by another estimator or format, or is not internally sound;
-    /// the calibrator is then unchanged.
-    pub fn restore(&mut self, st: &state::CalState) -> Result<(), String> {
-        if st.format != state::FORMAT {
-            return Err(format!(
-                "format {} (this build reads {})",
-                st.format,
-                state::FORMAT
-            ));
-        }
-        if st.estimator != self.cfg.estimator {
-            return Err(format!(
-                "made by estimator \"{}\", configured \"{}\"",
-                st.estimator.name(),
-                self.cfg.estimator.name()
-            ));
-        }
-        if !(st.scale_counts > 0.0) || !st.scale_counts.is_finite() || !(st.field_strength > 0.0) {
-            return Err("scale or field strength not positive".into());
-        }
-        let engine = match &st.engine {
-            state::EngineState::Rls {
-                settings,
-                xi,
-                p,
-                samples,
-            } => Engine::Rls(
-                state::EngineState::to_rls(settings, xi, p, *samples)
-                    .ok_or("rls arrays of the wrong size")?,
-            ),
-            state::EngineState::Als(a) if a.moments.is_finite() => Engine::Als(a.clone()),
-            state::EngineState::Als(_) => return Err("moments not finite".into()),
-            state::EngineState::Fixed => Engine::Fixed,
-        };
-        // M carries the output unit: rescale if the field strength changed
-        let unit = self.cfg.field_strength / st.field_strength;
-        let current = st.calibration.as_ref().map(|c| {
-            let mut c = c.to_calibration();
-            c.m *= unit;
-            c
-        });
-        if current.is_some_and(|c| !c.is_finite()) {
-            return Err("calibration not finite".into());
-        }
-        self.engine = engine;
-        self.scale = Some(st.scale_counts);
-        self.current = current;
-        self.counters = st.counters;
-        self.learned_at_tick = st.counters.learned;
-        self.stage = st.stage;
-        self.sigma_deg = st.sigma_deg;
-        self.sigma_fit_deg = st.sigma_fit_deg.or(st.sigma_deg);
-        self.misfit = st.misfit;
-        self.determined = current.is_some();
-        self.confirmed_stand_in = false;
-        self.given = current.is_some();
-        self.trusted = st.trusted;
-        self.coverage = Coverage::from_rows(&st.cells);
-        self.noise = st.noise.clone();
-        self.detector = st.detector.clone();
-        self.history.clear();
-        self.last_tick = None;
-        Ok(())
-    }
-
     /// The paper's recursion, when it is the estimator (tests, benchmarks).
     pub fn rls(&self) -> Option<&PaperRls> {
         match &self.engine {
@@ -1251,102 +632,6 @@ impl Calibrator {
             Engine::Als(_) | Engine::Fixed => None,
         }
     }
-}
-
-/// Largest hard-iron offset a fit may have, in units of the field: beyond
-/// it the offset is the data's lack of coverage, not a magnet.
-pub const MAX_OFFSET_FIELDS: f64 = 1.0;
-/// Largest ratio of the soft-iron matrix's largest to smallest axis.
-pub const MAX_AXIS_RATIO: f64 = 2.0;
-/// A fit is served once its predicted heading error (95 %) is under this,
-/// degrees (and the "N" bound): before that the prior is the better guess.
-pub const ADOPT_BOUND_DEG: f64 = 60.0;
-/// Disturbance margin per unit of relative misfit of the fit in use.
-const MISFIT_MARGIN: f64 = 6.5;
-/// The disturbance margin grows by this many noise σ of one reading.
-const NOISE_MARGIN_SIGMAS: f64 = 3.0;
-/// The misfit widens the margin to at most this, % of the field: a fit
-/// that bad has learned two fields (a change), not one noisy one.
-const MAX_WIDENED_PCT: f64 = 20.0;
-
-/// Share of the direction bins the samples must reach, with the fit, for
-/// an offset beyond the field to be believed (a vehicle's hard iron can be
-/// that large; a fit to a small cap of directions often is).
-pub const WIDE_COVERAGE: f64 = 0.75;
-
-/// Whether the data determine the solution `s` well enough to serve it:
-/// a bounded heading error and a soft iron of plausible shape (the offset
-/// is judged with the coverage, [`offset_within_field`]).
-pub fn determined_fit(s: &als::Solution, n_bound_deg: f64) -> bool {
-    let adopt = ADOPT_BOUND_DEG.max(n_bound_deg);
-    s.sigma_deg.is_finite() && 2.0 * s.sigma_deg <= adopt && plausible_shape(&s.calibration)
-}
-
-/// How many times better than the stand-in a first fit must predict the
-/// field's magnitude for the stand-in to count as wrong rather than noisy.
-pub const CLEARLY_BETTER: f64 = 2.0;
-
-/// Whether a first fit predicts new samples (`fit_rms`, relative RMS of
-/// the field's magnitude, scored before they are learned) better than the
-/// uncorrected stand-in does (`stand_in_rms`): else the stand-in stays.
-pub fn predicts_better(fit_rms: Option<f64>, stand_in_rms: Option<f64>) -> bool {
-    match (fit_rms, stand_in_rms) {
-        (Some(f), Some(s)) => f < s,
-        _ => false,
-    }
-}
-
-/// The hard-iron offset is smaller than the field.
-pub fn offset_within_field(c: &Calibration, field: f64) -> bool {
-    (c.m * c.h0).norm() <= MAX_OFFSET_FIELDS * field
-}
-
-/// A finite soft iron whose axes differ by at most [`MAX_AXIS_RATIO`].
-pub fn plausible_shape(c: &Calibration) -> bool {
-    let sv = c.m.singular_values();
-    let (lo, hi) = (sv.min(), sv.max());
-    c.is_finite() && lo > 0.0 && hi <= MAX_AXIS_RATIO * lo
-}
-
-/// An offset within the field and a plausible shape.
-pub fn plausible(c: &Calibration, field: f64) -> bool {
-    offset_within_field(c, field) && plausible_shape(c)
-}
-
-/// The fit's own spread (95 %, degrees) must be under this for "N",
-/// whatever the bound: the calibration has converged, and what is left of
-/// the predicted error is what the sensor's misfit costs, which more data
-/// would not shrink.
-pub const CONVERGED_DEG: f64 = 1.0;
-
-/// The `als` rule for "N": the predicted heading error `sigma_deg` (1σ:
-/// the fit's spread and the misfit the sensor shows), as a 95 % bound, is
-/// under `n_bound_deg`, and the fit's own spread `sigma_fit_deg` under
-/// [`CONVERGED_DEG`].
-/// Once met, the rule is kept until the figures exceed its limits by
-/// [`HOLD_FACTOR`] (they follow the vehicle's attitude and wander).
-pub fn trusted_als(
-    sigma_deg: Option<f64>,
-    sigma_fit_deg: Option<f64>,
-    cfg: &CalibratorConfig,
-    was_trusted: bool,
-) -> bool {
-    let k = if was_trusted { HOLD_FACTOR } else { 1.0 };
-    let fit = sigma_fit_deg.or(sigma_deg);
-    sigma_deg.is_some_and(|s| 2.0 * s <= k * cfg.n_bound_deg)
-        && fit.is_some_and(|s| 2.0 * s <= k * CONVERGED_DEG.min(cfg.n_bound_deg))
-}
-
-/// How far past the "N" rule's limits a trusted calibration may go before
-/// it is "C" again.
-pub const HOLD_FACTOR: f64 = 1.5;
-
-/// The `rls` rule for "N": a valid calibration, enough of the sphere seen,
-/// a small misfit, and no direction moved over the stability window.
-pub fn judge_rls(cfg: &CalibratorConfig, q: &Quality) -> bool {
-    q.coverage >= cfg.min_coverage
-        && q.residual_pct.is_some_and(|r| r <= cfg.max_residual_pct)
-        && q.change_deg.is_some_and(|c| c <= cfg.max_change_deg)
 }
 
 #[cfg(test)]
