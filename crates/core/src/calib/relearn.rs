@@ -42,8 +42,9 @@ pub const MAX_BOUND_DEG: f64 = 10.0;
 pub const MAX_MISFIT: f64 = 0.05;
 /// An offset beyond the field (a magnet close by) is believed when the
 /// challenger's samples cover this share of the directions, up to
-/// [`WIDE_OFFSET_FIELDS`] fields.
-pub const WIDE_COVERAGE: f64 = 0.5;
+/// [`WIDE_OFFSET_FIELDS`] fields (the calibrator's own fits need
+/// [`super::WIDE_COVERAGE`]).
+pub const RELEARN_WIDE_COVERAGE: f64 = 0.5;
 /// Largest offset believed, in fields.
 pub const WIDE_OFFSET_FIELDS: f64 = 3.0;
 
@@ -167,7 +168,7 @@ impl Challenger {
             && s.misfit <= MAX_MISFIT
             && covered >= MIN_COVERAGE
             && (offset_within_field(&cal, field)
-                || covered >= WIDE_COVERAGE
+                || covered >= RELEARN_WIDE_COVERAGE
                     && (cal.m * cal.h0).norm() <= WIDE_OFFSET_FIELDS * field))
             .then_some(s)
     }
