@@ -36,6 +36,33 @@ fn a_bad_config_is_refused_naming_the_key() {
 }
 
 #[test]
+fn a_wrong_type_or_unknown_key_names_its_dotted_key_and_line() {
+    let d = tmp("cli-config-type");
+    for (text, want) in [
+        (
+            "# c\n[magnetometer]\nfield_strength = \"abc\"\n",
+            "line 3: magnetometer.field_strength: invalid type",
+        ),
+        (
+            "[output]\nsocket = \"/tmp/x.sock\"\nbatch_ms = [1]\n",
+            "line 3: output.batch_ms: invalid type",
+        ),
+        (
+            "[magnetometer.rls]\nforgeting = 0.99\n",
+            "line 2: magnetometer.rls.forgeting: unknown field",
+        ),
+    ] {
+        let f = d.0.join("bad.toml");
+        std::fs::write(&f, text).unwrap();
+        let out = headingd().arg("check-config").arg(&f).output().unwrap();
+        assert!(!out.status.success(), "accepted: {text}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(want), "{text:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    }
+}
+
+#[test]
 fn sim_to_file_then_replay_gives_one_att_per_sample() {
     let d = tmp("cli-replay");
     let bin = d.0.join("paper.bin");
