@@ -42,7 +42,8 @@ pub struct Cal {
     #[serde(rename = "H0", skip_serializing_if = "Option::is_none")]
     pub h0: Option<[f64; 3]>,
     /// `M` and `H0` as the JSON writer writes them, made with them (the
-    /// hand-made writer copies it; without it, it writes the numbers).
+    /// hand-made writer copies it; without it, it writes the numbers). Who
+    /// changes `m` or `h0` of a record clears it.
     #[serde(skip)]
     pub calibration_json: Option<Arc<[u8]>>,
     /// Fraction of field directions seen (24 bins).
