@@ -228,13 +228,14 @@ pub fn run(a: Args) -> Result<(), String> {
     // whenever it holds OUT_BUF bytes: no copy of a line or a record
     let mut buf = Vec::with_capacity(OUT_BUF + 4096);
     let (mut n_att, mut n_rec) = (0u64, 0u64);
+    let mut writer = headingd_core::report::RecordWriter::default();
     let started = std::time::Instant::now();
     let mut emit =
         |records: &mut Vec<headingd_core::report::Record>, end: bool| -> std::io::Result<()> {
             for r in records.iter() {
                 n_rec += 1;
                 n_att += u64::from(matches!(r, headingd_core::report::Record::Att(_)));
-                r.write_json(&mut buf);
+                writer.write(r, &mut buf);
                 if a.quiet {
                     buf.clear();
                 } else if buf.len() >= OUT_BUF {

@@ -26,8 +26,8 @@ use crate::statefile::Saver;
 use headingd_core::calib::MagStatus;
 use headingd_core::nmea::Encoder;
 use headingd_core::pipeline::Pipeline;
-use headingd_core::report::Record;
 use headingd_core::report::{DeviceState, Status};
+use headingd_core::report::{Record, RecordWriter};
 use serialport::{DataBits, FlowControl, Parity, SerialPort, StopBits, TTYPort};
 use std::io::{self, Read};
 use std::os::unix::io::AsRawFd;
@@ -97,6 +97,7 @@ pub fn run(
         backoff: Backoff::default(),
         complaints: Complaints::default(),
         batch: Batch::new(),
+        writer: RecordWriter::default(),
         cal_log: Default::default(),
         at_open: Default::default(),
         timing_told: (None, 0, Instant::now()),
@@ -170,6 +171,8 @@ struct Reader<'a> {
     complaints: Complaints,
     /// Lines encoded and not yet sent to clients.
     batch: Batch,
+    /// Writes the records into the batch (it keeps the last CAL's bytes).
+    writer: RecordWriter,
     /// Logs each change of the calibration's state.
     cal_log: super::calib_log::CalLog,
     /// Bytes read and the decoder's counts when the port was opened.
@@ -427,7 +430,7 @@ impl Reader<'_> {
     fn encode(&mut self, records: &mut Vec<Record>) {
         for r in records.drain(..) {
             self.cal_log.observe(&r);
-            r.write_json(self.batch.buf());
+            self.writer.write(&r, self.batch.buf());
             self.batch.end_line();
             Stats::add(&self.out.stats.records, 1);
             if let (Some(tx), Some(enc), Record::Att(a)) = (&self.out.nmea, self.nmea.as_mut(), &r)

@@ -12,7 +12,7 @@ use headingd_core::attitude::{AttitudeConfig, AttitudeEngine, Mode};
 use headingd_core::calib::{Calibrator, EstimatorKind, MagStatus};
 use headingd_core::pipeline::{CoreConfig, Pipeline};
 use headingd_core::protocol::ModuleDecoder;
-use headingd_core::report::Record;
+use headingd_core::report::{Record, RecordWriter};
 use headingd_core::sample::Sample;
 use headingd_core::time::Timestamp;
 use nalgebra::Vector3;
@@ -118,10 +118,15 @@ pub fn attitude(p: &Prepared) -> f64 {
 
 /// Every record as a JSON line; the bytes written.
 pub fn encode(records: &[Record], line: &mut Vec<u8>) -> usize {
+    encode_with(records, line, &mut RecordWriter::default())
+}
+
+/// [`encode`] by a writer kept across calls.
+fn encode_with(records: &[Record], line: &mut Vec<u8>, enc: &mut RecordWriter) -> usize {
     let mut n = 0;
     for r in records {
         line.clear();
-        r.write_json(line);
+        enc.write(r, line);
         n += line.len();
     }
     n
@@ -131,10 +136,11 @@ pub fn encode(records: &[Record], line: &mut Vec<u8>) -> usize {
 pub fn pipeline(p: &Prepared) -> usize {
     let mut core = Pipeline::new(p.core.clone());
     let (mut records, mut line) = (Vec::new(), Vec::with_capacity(1024));
+    let mut enc = RecordWriter::default();
     let mut n = 0;
     for c in p.bytes.chunks(CHUNK) {
         core.push(c, Timestamp(0), &mut records);
-        n += encode(&records, &mut line);
+        n += encode_with(&records, &mut line, &mut enc);
         records.clear();
     }
     n

@@ -41,11 +41,6 @@ pub struct Cal {
     /// Hard-iron offset, counts.
     #[serde(rename = "H0", skip_serializing_if = "Option::is_none")]
     pub h0: Option<[f64; 3]>,
-    /// `M` and `H0` as the JSON writer writes them, made with them (the
-    /// hand-made writer copies it; without it, it writes the numbers). Who
-    /// changes `m` or `h0` of a record clears it.
-    #[serde(skip)]
-    pub calibration_json: Option<Arc<[u8]>>,
     /// Fraction of field directions seen (24 bins).
     pub coverage: f64,
     /// RMS misfit of recent samples to the fitted sphere, field units and %.
@@ -94,29 +89,27 @@ fn sig(x: f64, digits: i32) -> f64 {
 }
 
 /// M and H0 of the calibration reported last, to seven significant digits
-/// as CAL gives them and as their JSON, with the bit patterns they were made
-/// from. A calibration is reported once a second and mostly unchanged: its
-/// rounding and its bytes are made once, by whoever keeps this (the
-/// pipeline).
+/// as CAL gives them, with the bit patterns they were made from. A
+/// calibration is reported once a second and mostly unchanged: its rounding
+/// is made once, by whoever keeps this (the pipeline).
 #[derive(Clone, Debug, Default)]
 pub struct CalMemo {
-    last: Option<Reported>,
+    last: Option<Rounded>,
 }
 
-type Reported = ([u64; 12], [[f64; 3]; 3], [f64; 3], Arc<[u8]>);
+type Rounded = ([u64; 12], [[f64; 3]; 3], [f64; 3]);
 
 impl CalMemo {
-    /// M (rows), H0 and their JSON for `c`.
-    fn get(&mut self, c: &Calibration) -> ([[f64; 3]; 3], [f64; 3], Arc<[u8]>) {
+    /// M (rows) and H0 of `c`, rounded.
+    fn get(&mut self, c: &Calibration) -> ([[f64; 3]; 3], [f64; 3]) {
         let key = c.bits();
-        match &self.last {
-            Some((k, m, h0, json)) if *k == key => (*m, *h0, json.clone()),
+        match self.last {
+            Some((k, m, h0)) if k == key => (m, h0),
             _ => {
                 let m = [0, 1, 2].map(|r| [0, 1, 2].map(|k| sig(c.m[(r, k)], 7)));
                 let h0 = [0, 1, 2].map(|k| sig(c.h0[k], 7));
-                let json: Arc<[u8]> = super::cal_json::calibration_bytes(&m, &h0).into();
-                self.last = Some((key, m, h0, json.clone()));
-                (m, h0, json)
+                self.last = Some((key, m, h0));
+                (m, h0)
             }
         }
     }
@@ -149,9 +142,8 @@ impl Cal {
             counters: c.counters(),
             scale_counts: c.scale_counts().map(|s| sig(s, 6)),
             field_strength: field,
-            m: reported.as_ref().map(|r| r.0),
-            h0: reported.as_ref().map(|r| r.1),
-            calibration_json: reported.map(|r| r.2),
+            m: reported.map(|r| r.0),
+            h0: reported.map(|r| r.1),
             coverage: round(q.coverage, 3),
             residual: q.residual_pct.map(|r| sig(r / 100.0 * field, 4)),
             residual_pct: round_opt(q.residual_pct, 4),
@@ -200,16 +192,11 @@ mod tests {
                     c.h0[k - 9] = v;
                 }
             }
-            let (m, h0, json) = memo.get(&c);
+            let (m, h0) = memo.get(&c);
             let (dm, dh0) = direct(&c);
             let bits = |a: &[f64]| a.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(m.as_flattened()), bits(dm.as_flattened()), "{i}");
             assert_eq!(bits(&h0), bits(&dh0), "{i}");
-            assert_eq!(
-                &json[..],
-                super::super::cal_json::calibration_bytes(&dm, &dh0),
-                "{i}"
-            );
         }
     }
 }

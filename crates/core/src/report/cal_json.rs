@@ -8,9 +8,19 @@ use super::fast_json::{tail_str, Tail};
 use crate::calib::disturbance::Disturbance;
 use crate::calib::CalCounters;
 
+/// The bytes of the last `M` and `H0` written, with the bit patterns of
+/// their numbers. Those numbers mostly take serde_json's general path
+/// (seven significant digits) and mostly repeat from one CAL to the next,
+/// so their bytes are made once and given again while they are the same.
+#[derive(Clone, Debug, Default)]
+pub struct CalJsonMemo {
+    last: Option<([u64; 12], Vec<u8>)>,
+}
+
 /// Appends `c` as one JSON object (no newline), byte for byte what
-/// `serde_json::to_writer(out, c)` writes.
-pub fn write_cal(c: &Cal, out: &mut Vec<u8>) {
+/// `serde_json::to_writer(out, c)` writes; `memo` keeps its calibration's
+/// bytes for the next one.
+pub fn write_cal(c: &Cal, out: &mut Vec<u8>, memo: &mut CalJsonMemo) {
     let Cal {
         class,
         device,
@@ -24,7 +34,6 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>) {
         field_strength,
         m,
         h0,
-        calibration_json,
         coverage,
         residual,
         residual_pct,
@@ -82,10 +91,7 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>) {
     t.field(b",\"scale_counts\":", *scale_counts);
     t.put(b",\"field_strength\":");
     t.num(*field_strength);
-    match calibration_json {
-        Some(bytes) => t.put(bytes),
-        None => write_calibration(&mut t, m, h0),
-    }
+    calibration(&mut t, m, h0, memo);
     t.flush(out);
     t.put(b",\"coverage\":");
     t.num(*coverage);
@@ -119,15 +125,33 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>) {
     t.flush(out);
 }
 
-/// `,"M":[[..],[..],[..]],"H0":[..]` for `m` and `h0`: what [`write_cal`]
-/// writes for them, made once for a calibration reported again and again
-/// ([`super::cal::CalMemo`]).
-pub(crate) fn calibration_bytes(m: &[[f64; 3]; 3], h0: &[f64; 3]) -> Vec<u8> {
-    let mut t = Tail::new();
-    write_calibration(&mut t, &Some(*m), &Some(*h0));
-    let mut out = Vec::new();
-    t.flush(&mut out);
-    out
+/// `,"M":[[..],[..],[..]]` and `,"H0":[..]`, each when present; both
+/// present, the bytes `memo` kept when they are the same numbers.
+fn calibration(
+    t: &mut Tail,
+    m: &Option<[[f64; 3]; 3]>,
+    h0: &Option<[f64; 3]>,
+    memo: &mut CalJsonMemo,
+) {
+    let (Some(m), Some(h0)) = (m, h0) else {
+        write_calibration(t, m, h0);
+        return;
+    };
+    let mut key = [0u64; 12];
+    for (k, v) in key.iter_mut().zip(m.iter().flatten().chain(h0.iter())) {
+        *k = v.to_bits();
+    }
+    match &memo.last {
+        Some((k, bytes)) if *k == key => t.put(bytes),
+        _ => {
+            let mut fresh = Tail::new();
+            write_calibration(&mut fresh, &Some(*m), &Some(*h0));
+            let mut bytes = Vec::new();
+            fresh.flush(&mut bytes);
+            t.put(&bytes);
+            memo.last = Some((key, bytes));
+        }
+    }
 }
 
 /// `,"M":[[..],[..],[..]]` and `,"H0":[..]`, each when present.
@@ -188,7 +212,6 @@ mod tests {
             field_strength: num(1),
             m: Some([0, 1, 2].map(|_| [num(7), num(6), num(9)])),
             h0: Some([num(2), num(3), num(4)]),
-            calibration_json: None,
             coverage: num(3),
             residual: Some(num(6)),
             residual_pct: Some(num(4)),
@@ -252,10 +275,10 @@ mod tests {
         c.counters.learned ^ c.counters.rejected_duplicate
     }
 
-    /// `write_cal` writes `c` as serde_json does.
-    fn assert_same_as_serde(c: &Cal, what: &str) {
+    /// `write_cal` writes `c` as serde_json does (with what `memo` kept).
+    fn assert_same_as_serde(c: &Cal, memo: &mut CalJsonMemo, what: &str) {
         let mut fast = Vec::new();
-        write_cal(c, &mut fast);
+        write_cal(c, &mut fast, memo);
         let slow = serde_json::to_vec(c).unwrap();
         assert_eq!(
             String::from_utf8(fast).unwrap(),
@@ -267,6 +290,7 @@ mod tests {
     #[test]
     fn cal_lines_are_byte_for_byte_serde_jsons() {
         let mut rng = Rng::new(17);
+        let mut memo = CalJsonMemo::default();
         for (i, dev) in ["/dev/imu0", "/tmp/a \"quoted\" \\ path", "ünï"]
             .iter()
             .cycle()
@@ -274,7 +298,7 @@ mod tests {
             .enumerate()
         {
             let mut c = random_cal(&mut rng, dev);
-            assert_same_as_serde(&c, &format!("record {i}"));
+            assert_same_as_serde(&c, &mut memo, &format!("record {i}"));
             // the same calibration again (the kept bytes), with the
             // numbers before it changed, and with a zero's sign flipped
             c.scale_counts = c.scale_counts.map(|s| s * 10.0);
@@ -285,7 +309,7 @@ mod tests {
                 }
             }
             for _ in 0..2 {
-                assert_same_as_serde(&c, &format!("record {i}, again"));
+                assert_same_as_serde(&c, &mut memo, &format!("record {i}, again"));
                 if let Some(m) = &mut c.m {
                     m[1][1] = 0.0;
                 }
@@ -298,6 +322,7 @@ mod tests {
         use crate::calib::{Calibrator, CalibratorConfig};
         let mut cal = Calibrator::new(CalibratorConfig::default());
         let mut memo = super::super::cal::CalMemo::default();
+        let mut kept = CalJsonMemo::default();
         let mut rng = Rng::new(3);
         let mut with_m = 0;
         for i in 0..3000 {
@@ -315,7 +340,7 @@ mod tests {
             if i % 250 == 0 {
                 let c = Cal::from_calibrator("/dev/imu0".into(), t, &cal, &mut memo);
                 let mut fast = Vec::new();
-                write_cal(&c, &mut fast);
+                write_cal(&c, &mut fast, &mut kept);
                 assert_eq!(fast, serde_json::to_vec(&c).unwrap(), "sample {i}");
                 with_m += usize::from(c.m.is_some());
             }

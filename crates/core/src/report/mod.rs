@@ -26,15 +26,31 @@ pub enum Record {
     Cal(Box<Cal>),
 }
 
-impl Record {
-    /// Appends the record and a newline to `out`.
-    pub fn write_json(&self, out: &mut Vec<u8>) {
+/// Writes a stream of records as JSON lines, keeping what repeats from one
+/// record to the next (the last `CAL`'s calibration bytes): whoever writes
+/// a stream keeps one.
+#[derive(Clone, Debug, Default)]
+pub struct RecordWriter {
+    cal: cal_json::CalJsonMemo,
+}
+
+impl RecordWriter {
+    /// Appends `r` and a newline to `out`.
+    pub fn write(&mut self, r: &Record, out: &mut Vec<u8>) {
         // serde_json's bytes, written by hand (the tests compare them)
-        match self {
+        match r {
             Record::Att(a) => fast_json::write_att(a, out),
-            Record::Cal(c) => cal_json::write_cal(c, out),
+            Record::Cal(c) => cal_json::write_cal(c, out, &mut self.cal),
         }
         out.push(b'\n');
+    }
+}
+
+impl Record {
+    /// Appends the record and a newline to `out` (one record alone; a
+    /// stream is written by a [`RecordWriter`]).
+    pub fn write_json(&self, out: &mut Vec<u8>) {
+        RecordWriter::default().write(self, out);
     }
 
     /// The record as one JSON line, newline included.
