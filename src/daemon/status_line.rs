@@ -1,11 +1,9 @@
-//! The newest STATUS as the hub keeps it: the record's line without its
-//! counters, and the counters of the last read. Refreshing the counters is
-//! a copy of a few integers; the line is put together only when a client
-//! joins or it is sent, byte for byte what [`Status::write_json`] gives.
+//! The newest STATUS as the hub keeps it: the record, whose counters the
+//! serial thread replaces after every read (a copy of a few integers). Its
+//! line is encoded only when a client joins or it is sent.
 
 use headingd_core::protocol::DecodeCounters;
 use headingd_core::report::Status;
-use std::io::Write;
 
 /// Bytes read from the device and the decoder's counts, as STATUS carries
 /// them.
@@ -15,74 +13,49 @@ pub struct Counters {
     pub decode: DecodeCounters,
 }
 
-/// A STATUS line whose counters can be replaced without encoding it again.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct StatusLine {
-    /// The line without counters, `}` and newline included.
-    line: Vec<u8>,
-    counters: Option<Counters>,
+/// A STATUS whose counters can be replaced without encoding it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StatusLine {
+    /// A STATUS record.
+    Record(Box<Status>),
+    /// A line given as bytes, written as it is.
+    Bytes(Vec<u8>),
+}
+
+impl Default for StatusLine {
+    fn default() -> StatusLine {
+        StatusLine::Bytes(Vec::new())
+    }
 }
 
 impl StatusLine {
-    /// The line of `s` (its counters, if set, are left out: they are
-    /// [`StatusLine::set_counters`]'s).
+    /// The STATUS `s`.
     pub fn new(s: &Status) -> StatusLine {
-        let mut bare = s.clone();
-        bare.bytes_read = None;
-        bare.frames = None;
-        bare.dropped_bytes = None;
-        bare.dropped = None;
-        let mut line = Vec::with_capacity(320);
-        bare.write_json(&mut line);
-        StatusLine {
-            line,
-            counters: None,
-        }
+        StatusLine::Record(Box::new(s.clone()))
     }
 
-    /// A line given as bytes, written as it is while no counters are set.
+    /// A line given as bytes (its counters cannot be replaced).
     pub fn from_line(line: &[u8]) -> StatusLine {
-        StatusLine {
-            line: line.to_vec(),
-            counters: None,
-        }
+        StatusLine::Bytes(line.to_vec())
     }
 
     pub fn set_counters(&mut self, c: Counters) {
-        self.counters = Some(c);
+        if let StatusLine::Record(s) = self {
+            s.set_counters(c.bytes_read, &c.decode);
+        }
     }
 
-    /// Appends the line, newline included, to `out`. The counters are the
-    /// record's last fields, so they go in before its closing brace.
+    /// Appends the line, newline included, to `out`.
     pub fn write(&self, out: &mut Vec<u8>) {
-        let Some(c) = self.counters else {
-            out.extend_from_slice(&self.line);
-            return;
-        };
-        let Some(head) = self.line.strip_suffix(b"}\n") else {
-            out.extend_from_slice(&self.line);
-            return;
-        };
-        out.extend_from_slice(head);
-        let d = &c.decode;
-        // writing into a Vec does not fail
-        let _ = writeln!(
-            out,
-            ",\"bytes_read\":{},\"frames\":{},\"dropped_bytes\":{},\"dropped\":{{\"bad_header\":{},\"unknown_type\":{},\"bad_checksum\":{},\"bad_length\":{},\"malformed\":{}}}}}",
-            c.bytes_read,
-            d.frames,
-            d.dropped_bytes(),
-            d.bad_header,
-            d.unknown_type,
-            d.bad_checksum,
-            d.bad_length,
-            d.malformed,
-        );
+        match self {
+            StatusLine::Record(s) => s.write_json(out),
+            StatusLine::Bytes(b) => out.extend_from_slice(b),
+        }
     }
 
     /// The line, newline included.
     pub fn to_vec(&self) -> Vec<u8> {
-        let mut out = Vec::with_capacity(self.line.len() + 160);
+        let mut out = Vec::with_capacity(320);
         self.write(&mut out);
         out
     }
