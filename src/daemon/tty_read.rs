@@ -95,29 +95,10 @@ mod tests {
     use super::*;
     use std::os::unix::io::AsRawFd;
 
-    /// A pty pair: (master, slave), the slave raw with timed reads.
-    fn pty() -> (std::fs::File, std::fs::File) {
-        let (mut m, mut s) = (0, 0);
-        // SAFETY: openpty writes two descriptors; no name, termios or size.
-        let r = unsafe {
-            libc::openpty(
-                &mut m,
-                &mut s,
-                std::ptr::null_mut(),
-                std::ptr::null(),
-                std::ptr::null(),
-            )
-        };
-        assert_eq!(r, 0, "{}", io::Error::last_os_error());
-        use std::os::unix::io::FromRawFd;
-        // SAFETY: both descriptors were just opened and are owned here.
-        let (m, s) = unsafe { (std::fs::File::from_raw_fd(m), std::fs::File::from_raw_fd(s)) };
-        let mut t: libc::termios = unsafe { std::mem::zeroed() };
-        unsafe {
-            assert_eq!(libc::tcgetattr(s.as_raw_fd(), &mut t), 0);
-            libc::cfmakeraw(&mut t);
-            assert_eq!(libc::tcsetattr(s.as_raw_fd(), libc::TCSANOW, &t), 0);
-        }
+    /// A raw pty pair (serialport's): (master, slave), the slave with
+    /// timed reads.
+    fn pty() -> (serialport::TTYPort, serialport::TTYPort) {
+        let (m, s) = serialport::TTYPort::pair().unwrap();
         set_timed_reads(s.as_raw_fd()).unwrap();
         (m, s)
     }
