@@ -125,6 +125,7 @@ fn probes(
         .try_normalize(1e-6)
         .unwrap_or_else(|| up.cross(&Vector3::y()).normalize());
     let fwd = up.cross(&side);
+    let m_inv = nominal.m.try_inverse();
     let tilts = [None, Some(side), Some(-side), Some(fwd), Some(-fwd)];
     for axis in tilts {
         let tilt = match axis {
@@ -138,12 +139,12 @@ fn probes(
         // the probe's "up" as `heading_deg` normalises it
         let u_n = u.try_normalize(1e-9)?;
         let tilted = tilt * b;
+        // `Calibration::unapply` of each probe, the matrix inverted once
+        let Some(m_inv) = m_inv else { continue };
         for k in 0..8 {
             let r = Rotation3::from_axis_angle(&u_axis, f64::from(k) * std::f64::consts::FRAC_PI_4);
             // the field keeps its angle to "up": tilt it with the vehicle
-            if let Some(h) = nominal.unapply(&(r * tilted)) {
-                probes.push((u_n, h));
-            }
+            probes.push((u_n, m_inv * (r * tilted) + nominal.h0));
         }
     }
     Some(probes)
@@ -204,6 +205,9 @@ pub fn heading_sigma_deg(
     let Some(probes) = probes(&nominal, up, b) else {
         return f64::INFINITY;
     };
+    // the parts of each parameter's derivative no probe changes
+    let s_dh0 = d_h0.map(|d| s * d);
+    let cov: [[f64; 9]; 9] = std::array::from_fn(|r| std::array::from_fn(|c| cov[(r, c)]));
     let mut worst: f64 = 0.0;
     for (up, h) in &probes {
         let x = h / scale - h0;
@@ -216,14 +220,14 @@ pub fn heading_sigma_deg(
         }
         let mut jac = [0.0; 9];
         for j in 0..9 {
-            let d_body = (d_s[j] * x - s * d_h0[j]) * field;
+            let d_body = (d_s[j] * x - s_dh0[j]) * field;
             let d_east = d_body.cross(up);
             let d_north = up.cross(&d_east);
             jac[j] = (north.x * d_east.x - east.x * d_north.x) / den;
         }
         let mut var = 0.0;
         for r in 0..9 {
-            let row: f64 = (0..9).map(|c| cov[(r, c)] * jac[c]).sum();
+            let row: f64 = (0..9).map(|c| cov[r][c] * jac[c]).sum();
             var += jac[r] * row;
         }
         worst = worst.max(var);

@@ -83,17 +83,22 @@ impl Moments {
     /// `Σ w xᵃ yᵇ zᶜ` with each coordinate's powers replaced by their
     /// unbiased estimates for noise variances `var` (0 = the raw sum).
     pub fn moment(&self, e: [usize; 3], var: &[f64; 3]) -> f64 {
-        let (hx, hy, hz) = (hermite(var[0]), hermite(var[1]), hermite(var[2]));
+        let h = [hermite(var[0]), hermite(var[1]), hermite(var[2])];
+        self.moment_with(e, &h)
+    }
+
+    /// [`Moments::moment`] with the three axes' Hermite tables given.
+    fn moment_with(&self, e: [usize; 3], h: &[[[f64; 5]; 5]; 3]) -> f64 {
         let mut m = 0.0;
-        for (j, cj) in hx[e[0]].iter().enumerate().take(e[0] + 1) {
+        for (j, cj) in h[0][e[0]].iter().enumerate().take(e[0] + 1) {
             if *cj == 0.0 {
                 continue;
             }
-            for (k, ck) in hy[e[1]].iter().enumerate().take(e[1] + 1) {
+            for (k, ck) in h[1][e[1]].iter().enumerate().take(e[1] + 1) {
                 if *ck == 0.0 {
                     continue;
                 }
-                for (l, cl) in hz[e[2]].iter().enumerate().take(e[2] + 1) {
+                for (l, cl) in h[2][e[2]].iter().enumerate().take(e[2] + 1) {
                     if *cl != 0.0 {
                         m += cj * ck * cl * self.s[j][k][l];
                     }
@@ -104,12 +109,18 @@ impl Moments {
     }
 
     /// `Ψ` with every moment corrected for the per-axis noise variances.
+    /// Each of the 35 monomials is corrected once, though up to three
+    /// entries of `Ψ` share it.
     pub fn psi(&self, var: &[f64; 3]) -> Psi {
+        let h = [hermite(var[0]), hermite(var[1]), hermite(var[2])];
+        let mut corrected = [[[None::<f64>; 5]; 5]; 5];
         let mut psi = Psi::zeros();
         for (p, (ep, wp)) in REGRESSOR.iter().enumerate() {
             for (q, (eq, wq)) in REGRESSOR.iter().enumerate().skip(p) {
                 let e = [ep[0] + eq[0], ep[1] + eq[1], ep[2] + eq[2]];
-                let v = wp * wq * self.moment(e, var);
+                let slot = &mut corrected[e[0]][e[1]][e[2]];
+                let m = *slot.get_or_insert_with(|| self.moment_with(e, &h));
+                let v = wp * wq * m;
                 psi[(p, q)] = v;
                 psi[(q, p)] = v;
             }
