@@ -22,7 +22,7 @@
 
 use super::moments::Psi;
 use super::params::{basis_column, quadric, theta, theta_fixed, Stage, U};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
 
 /// Prior standard deviations of `u`: the size of soft and hard iron a fit
 /// expects before the data say otherwise.
@@ -76,8 +76,9 @@ pub fn free(stage: Stage) -> &'static [usize] {
 pub struct Fit {
     /// The fitted parameters (the free ones of the stage; the rest at the sphere's values).
     pub u: U,
-    /// Posterior covariance of the free parameters (in `free` order).
-    pub cov: DMatrix<f64>,
+    /// The posterior information's Cholesky factor (free parameters, in
+    /// `free` order): [`Fit::cov`] inverts it where a covariance is wanted.
+    pub info: Cholesky<f64, Dyn>,
     /// `cᵀAc - d` of the fitted quadric: its squared radius in the trace-3
     /// normalisation, which scales the noise of the algebraic residual.
     pub denom: f64,
@@ -117,8 +118,9 @@ pub fn fit(
     for j in (0..9).filter(|j| !free.contains(j)) {
         t0 += DVector::from_column_slice(basis_column(j).as_slice()) * prior_u[j];
     }
-    let n = b.transpose() * &psi_d * &b;
-    let g = -(b.transpose() * &psi_d * &t0);
+    let bt_psi = b.transpose() * &psi_d;
+    let n = &bt_psi * &b;
+    let g = -(&bt_psi * &t0);
     let s2 = (4.0 * denom * noise_var).max(f64::MIN_POSITIVE);
     let mut info = &n / s2;
     let mut rhs = &g / s2;
@@ -133,7 +135,6 @@ pub fn fit(
     for (i, &j) in free.iter().enumerate() {
         u[j] = x[i];
     }
-    let cov = chol.inverse();
     let th = theta(&u);
     let raw_ss = (th.transpose() * psi_raw * th)[(0, 0)];
     let corr_ss = (th.transpose() * psi * th)[(0, 0)];
@@ -146,21 +147,34 @@ pub fn fit(
     }
     Some(Fit {
         u,
-        cov,
+        info: chol,
         denom,
         model_misfit: (corr_ss / weight).max(0.0).sqrt() / (2.0 * denom),
     })
 }
 
-/// The highest stage the full fit `map` (every parameter free) supports,
-/// given the `current` one: a group of shape parameters may be used when the
-/// data determine it and it differs from the sphere's significantly.
-pub fn allowed_stage(map: &Fit, prior: &Prior, current: Option<Stage>) -> Stage {
+impl Fit {
+    /// Posterior covariance of the free parameters (in `free` order).
+    pub fn cov(&self) -> DMatrix<f64> {
+        self.info.inverse()
+    }
+}
+
+/// The highest stage the full fit `map` (every parameter free, posterior
+/// covariance `cov`) supports, given the `current` one: a group of shape
+/// parameters may be used when the data determine it and it differs from
+/// the sphere's significantly.
+pub fn allowed_stage(
+    map: &Fit,
+    cov: &DMatrix<f64>,
+    prior: &Prior,
+    current: Option<Stage>,
+) -> Stage {
     let group = |idx: &[usize], was_used: bool| {
         let determined = idx
             .iter()
-            .all(|&j| map.cov[(j, j)] < DETERMINED * prior.sd(j) * prior.sd(j));
-        let sub = DMatrix::from_fn(idx.len(), idx.len(), |r, c| map.cov[(idx[r], idx[c])]);
+            .all(|&j| cov[(j, j)] < DETERMINED * prior.sd(j) * prior.sd(j));
+        let sub = DMatrix::from_fn(idx.len(), idx.len(), |r, c| cov[(idx[r], idx[c])]);
         let v = DVector::from_iterator(idx.len(), idx.iter().map(|&j| map.u[j]));
         let chi2 = sub.cholesky().map_or(0.0, |c| v.dot(&c.solve(&v))) / idx.len() as f64;
         let bar = if was_used {
@@ -174,7 +188,7 @@ pub fn allowed_stage(map: &Fit, prior: &Prior, current: Option<Stage>) -> Stage 
     let off = group(&[2, 3, 4], current == Some(Stage::Full));
     let diag_known = [0, 1]
         .iter()
-        .all(|&j| map.cov[(j, j)] < DETERMINED * prior.sd(j) * prior.sd(j));
+        .all(|&j| cov[(j, j)] < DETERMINED * prior.sd(j) * prior.sd(j));
     match (diag, off) {
         (_, true) if diag_known => Stage::Full,
         (true, _) => Stage::Diagonal,
@@ -220,7 +234,10 @@ mod tests {
         let want = m_inv.try_inverse().unwrap() / 0.8;
         assert!((cal.m - want).norm() < 1e-4, "{}", cal.m);
         assert!(f.model_misfit < 1e-5, "{}", f.model_misfit);
-        assert_eq!(allowed_stage(&f, &Prior::default(), None), Stage::Full);
+        assert_eq!(
+            allowed_stage(&f, &f.cov(), &Prior::default(), None),
+            Stage::Full
+        );
         // a sphere leaves a misfit the full model does not
         let s = fit_of(&mo, 1e-8, Stage::Sphere);
         assert!(s.model_misfit > 0.01, "{}", s.model_misfit);
@@ -240,7 +257,11 @@ mod tests {
                 mo.add(&(m_inv * p * 0.8), 1.0);
             }
             let f = fit_of(&mo, 1e-6, Stage::Full);
-            assert_eq!(allowed_stage(&f, &Prior::default(), None), want, "{m_inv}");
+            assert_eq!(
+                allowed_stage(&f, &f.cov(), &Prior::default(), None),
+                want,
+                "{m_inv}"
+            );
         }
     }
 
@@ -256,14 +277,18 @@ mod tests {
             mo.add(&Vector3::new(r * a.cos() + 0.1, r * a.sin(), z), 1.0);
         }
         let f = fit_of(&mo, 1e-5, Stage::Full);
-        assert_eq!(allowed_stage(&f, &Prior::default(), None), Stage::Sphere);
+        let cov = f.cov();
+        assert_eq!(
+            allowed_stage(&f, &cov, &Prior::default(), None),
+            Stage::Sphere
+        );
         let p = Prior::default();
-        let z_scale_sd = (f.cov[(0, 0)] + f.cov[(1, 1)] + 2.0 * f.cov[(0, 1)]).sqrt();
+        let z_scale_sd = (cov[(0, 0)] + cov[(1, 1)] + 2.0 * cov[(0, 1)]).sqrt();
         assert!(z_scale_sd > 0.3 * p.diagonal, "{z_scale_sd}");
         assert!(
-            f.cov[(5, 5)].sqrt() < 0.01,
+            cov[(5, 5)].sqrt() < 0.01,
             "offset x: {}",
-            f.cov[(5, 5)].sqrt()
+            cov[(5, 5)].sqrt()
         );
     }
 }

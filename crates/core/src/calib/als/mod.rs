@@ -131,11 +131,13 @@ impl StagedAls {
         let w = self.moments.weight;
         let all = fit::free(Stage::Full);
         let map = fit::fit(&psi, &psi_raw, w, prior_u, p, all, self.denom, noise);
+        let map_cov = map.as_ref().map(|m| m.cov());
         // Early on the full model may not even be an ellipsoid: then the
         // sphere is all there is, and its error cannot be bounded yet.
-        let allowed = map
-            .as_ref()
-            .map_or(Stage::Sphere, |m| fit::allowed_stage(m, p, self.stage));
+        let allowed = match (&map, &map_cov) {
+            (Some(m), Some(cov)) => fit::allowed_stage(m, cov, p, self.stage),
+            _ => Stage::Sphere,
+        };
         let mut fits = Vec::with_capacity(3);
         for st in Stage::ALL {
             // the full stage's fit is the one just made (same inputs)
@@ -165,8 +167,8 @@ impl StagedAls {
         self.stage = Some(stage);
         let calibration = (*cal)?;
         let b = calibration.apply(raw_now);
-        let sigma_cov_deg = map.as_ref().map_or(f64::INFINITY, |m| {
-            heading_sigma_deg(&f.u, &m.cov, scale, field, up, &b)
+        let sigma_cov_deg = map_cov.as_ref().map_or(f64::INFINITY, |cov| {
+            heading_sigma_deg(&f.u, cov, scale, field, up, &b)
         });
         // What the full model cannot explain either is the sensor's and the
         // room's (no ellipsoid removes it): it costs heading about its own
