@@ -127,9 +127,13 @@ fn probes(
     let fwd = up.cross(&side);
     let m_inv = nominal.m.try_inverse();
     let tilts = [None, Some(side), Some(-side), Some(fwd), Some(-fwd)];
+    let (tilt_sin, tilt_cos) = PROBE_TILT_RAD.sin_cos();
+    // heading 0 is no turn (as `from_axis_angle` has it)
+    let turns: [Option<(f64, f64)>; 8] =
+        std::array::from_fn(|k| (k > 0).then(|| eighth(k).sin_cos()));
     for axis in tilts {
         let tilt = match axis {
-            Some(a) => Rotation3::from_axis_angle(&Unit::new_normalize(a), PROBE_TILT_RAD),
+            Some(a) => about(&Unit::new_normalize(a), tilt_sin, tilt_cos),
             None => Rotation3::identity(),
         };
         let u = tilt * up.into_inner();
@@ -141,13 +145,41 @@ fn probes(
         let tilted = tilt * b;
         // `Calibration::unapply` of each probe, the matrix inverted once
         let Some(m_inv) = m_inv else { continue };
-        for k in 0..8 {
-            let r = Rotation3::from_axis_angle(&u_axis, f64::from(k) * std::f64::consts::FRAC_PI_4);
+        for sc in &turns {
+            let r = match sc {
+                Some((sin, cos)) => about(&u_axis, *sin, *cos),
+                None => Rotation3::identity(),
+            };
             // the field keeps its angle to "up": tilt it with the vehicle
             probes.push((u_n, m_inv * (r * tilted) + nominal.h0));
         }
     }
     Some(probes)
+}
+
+/// The `k`-th of the eight headings the probes are turned to, radians.
+fn eighth(k: usize) -> f64 {
+    k as f64 * std::f64::consts::FRAC_PI_4
+}
+
+/// `Rotation3::from_axis_angle(axis, θ)` for a nonzero `θ` given by its
+/// sine and cosine: the same products in the same order (so the same bits),
+/// the sine and cosine computed once per heading rather than per tilt.
+fn about(axis: &Unit<Vector3<f64>>, sin: f64, cos: f64) -> Rotation3<f64> {
+    let (ux, uy, uz) = (axis.x, axis.y, axis.z);
+    let (sqx, sqy, sqz) = (ux * ux, uy * uy, uz * uz);
+    let one_m_cos = 1.0 - cos;
+    Rotation3::from_matrix_unchecked(Matrix3::new(
+        sqx + (1.0 - sqx) * cos,
+        ux * uy * one_m_cos - uz * sin,
+        ux * uz * one_m_cos + uy * sin,
+        ux * uy * one_m_cos + uz * sin,
+        sqy + (1.0 - sqy) * cos,
+        uy * uz * one_m_cos - ux * sin,
+        ux * uz * one_m_cos - uy * sin,
+        uy * uz * one_m_cos + ux * sin,
+        sqz + (1.0 - sqz) * cos,
+    ))
 }
 
 /// The heading σ (degrees) that parameters `u` with covariance `cov` (9×9)
@@ -272,6 +304,27 @@ mod tests {
             }
         }
         assert!(worst < 0.01, "{worst}");
+    }
+
+    #[test]
+    fn the_probes_turns_are_nalgebras_to_the_bit() {
+        let mut rng = Rng::new(5);
+        for _ in 0..500 {
+            let v = Vector3::new(rng.normal(), rng.normal(), rng.normal());
+            let axis = Unit::new_normalize(v);
+            for k in 1..8 {
+                let (sin, cos) = eighth(k).sin_cos();
+                let want = Rotation3::from_axis_angle(&axis, eighth(k));
+                let got = about(&axis, sin, cos);
+                assert!(
+                    want.matrix()
+                        .iter()
+                        .zip(got.matrix().iter())
+                        .all(|(a, b)| a.to_bits() == b.to_bits()),
+                    "{axis:?} {k}"
+                );
+            }
+        }
     }
 
     #[test]
