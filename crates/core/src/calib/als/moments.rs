@@ -112,6 +112,9 @@ impl Moments {
     /// Each of the 35 monomials is corrected once, though up to three
     /// entries of `Ψ` share it.
     pub fn psi(&self, var: &[f64; 3]) -> Psi {
+        if var.iter().all(|&v| v == 0.0) {
+            return self.psi_raw();
+        }
         let h = [hermite(var[0]), hermite(var[1]), hermite(var[2])];
         let mut corrected = [[[None::<f64>; 5]; 5]; 5];
         let mut psi = Psi::zeros();
@@ -120,6 +123,22 @@ impl Moments {
                 let e = [ep[0] + eq[0], ep[1] + eq[1], ep[2] + eq[2]];
                 let slot = &mut corrected[e[0]][e[1]][e[2]];
                 let m = *slot.get_or_insert_with(|| self.moment_with(e, &h));
+                let v = wp * wq * m;
+                psi[(p, q)] = v;
+                psi[(q, p)] = v;
+            }
+        }
+        psi
+    }
+
+    /// `Ψ` of the sums as they are: what [`Moments::psi`] computes for no
+    /// noise (every Hermite coefficient but the leading one is zero and
+    /// skipped, which leaves `0 + sum`), without the tables.
+    fn psi_raw(&self) -> Psi {
+        let mut psi = Psi::zeros();
+        for (p, (ep, wp)) in REGRESSOR.iter().enumerate() {
+            for (q, (eq, wq)) in REGRESSOR.iter().enumerate().skip(p) {
+                let m = 0.0 + self.s[ep[0] + eq[0]][ep[1] + eq[1]][ep[2] + eq[2]];
                 let v = wp * wq * m;
                 psi[(p, q)] = v;
                 psi[(q, p)] = v;
@@ -197,6 +216,25 @@ mod tests {
         let err_r = (raw - truth).norm() / truth.norm();
         assert!(err_c < 2e-3, "corrected {err_c}");
         assert!(err_r > 5.0 * err_c, "raw {err_r} vs corrected {err_c}");
+    }
+
+    #[test]
+    fn the_raw_psi_is_the_corrected_one_for_no_noise_to_the_bit() {
+        let mut m = Moments::default();
+        let mut rng = Rng::new(7);
+        for _ in 0..100 {
+            let h = Vector3::new(rng.normal(), rng.normal(), rng.normal());
+            m.add(&h, 0.999);
+        }
+        let h = [hermite(0.0), hermite(0.0), hermite(0.0)];
+        let raw = m.psi(&[0.0; 3]);
+        for (p, (ep, wp)) in REGRESSOR.iter().enumerate() {
+            for (q, (eq, wq)) in REGRESSOR.iter().enumerate() {
+                let e = [ep[0] + eq[0], ep[1] + eq[1], ep[2] + eq[2]];
+                let want = wp * wq * m.moment_with(e, &h);
+                assert_eq!(raw[(p, q)].to_bits(), want.to_bits(), "{p} {q}");
+            }
+        }
     }
 
     #[test]
