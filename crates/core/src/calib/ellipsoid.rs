@@ -11,7 +11,7 @@
 //! calibration.
 
 use super::model::Calibration;
-use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use nalgebra::{Cholesky, Matrix3, SymmetricEigen, Vector3, U3};
 
 /// The nine unknowns `ξ = [a b d e f p q r g]`.
 pub type Xi = nalgebra::SVector<f64, 9>;
@@ -52,6 +52,12 @@ impl Quadric {
     /// The calibration this quadric describes, for samples that were divided
     /// by `scale` before fitting and an output field strength `field`.
     pub fn to_calibration(&self, scale: f64, field: f64) -> Result<Calibration, Invalid> {
+        self.centred()?.calibration(scale, field)
+    }
+
+    /// Centre, radius and shape of the ellipsoid, checked: the steps of
+    /// [`Quadric::to_calibration`] before the units are put back.
+    pub fn centred(&self) -> Result<Centred, Invalid> {
         let finite = self.a.iter().all(|v| v.is_finite())
             && self.b.iter().all(|v| v.is_finite())
             && self.c.is_finite();
@@ -64,11 +70,50 @@ impl Quadric {
         if !(denom > 0.0) || !denom.is_finite() {
             return Err(Invalid::Empty);
         }
-        let k = self.a / denom;
-        let root = sqrt_spd(&k).ok_or(Invalid::NotEllipsoid)?;
+        let eig = SymmetricEigen::new(self.a / denom);
+        if eig.eigenvalues.iter().any(|&l| !(l > 0.0)) {
+            return Err(Invalid::NotEllipsoid);
+        }
+        let root_eigenvalues = eig.eigenvalues.map(f64::sqrt);
+        let root = eig.eigenvectors
+            * Matrix3::from_diagonal(&root_eigenvalues)
+            * eig.eigenvectors.transpose();
+        Ok(Centred {
+            chol,
+            h0,
+            denom,
+            eigenvectors: eig.eigenvectors,
+            root_eigenvalues,
+            root,
+        })
+    }
+}
+
+/// A quadric that is an ellipsoid, taken apart: `K = A / denom` is its
+/// shape (`(h - h0)ᵀ K (h - h0) = 1`), `root` = `K^½`.
+#[derive(Clone, Debug)]
+pub struct Centred {
+    /// Cholesky factor of `A`.
+    pub chol: Cholesky<f64, U3>,
+    /// The centre, in the quadric's units.
+    pub h0: Vector3<f64>,
+    /// `h0ᵀ A h0 - c` (positive).
+    pub denom: f64,
+    /// `K`'s eigenvectors (columns).
+    pub eigenvectors: Matrix3<f64>,
+    /// Square roots of `K`'s eigenvalues (positive).
+    pub root_eigenvalues: Vector3<f64>,
+    /// `K^½`, the principal root.
+    pub root: Matrix3<f64>,
+}
+
+impl Centred {
+    /// The calibration, for samples that were divided by `scale` before
+    /// fitting and an output field strength `field`.
+    pub fn calibration(&self, scale: f64, field: f64) -> Result<Calibration, Invalid> {
         let cal = Calibration {
-            m: root * (field / scale),
-            h0: h0 * scale,
+            m: self.root * (field / scale),
+            h0: self.h0 * scale,
         };
         if cal.is_finite() {
             Ok(cal)
@@ -76,16 +121,6 @@ impl Quadric {
             Err(Invalid::NotFinite)
         }
     }
-}
-
-/// Principal square root of a symmetric positive definite matrix.
-pub fn sqrt_spd(k: &Matrix3<f64>) -> Option<Matrix3<f64>> {
-    let eig = SymmetricEigen::new(*k);
-    if eig.eigenvalues.iter().any(|&l| !(l > 0.0)) {
-        return None;
-    }
-    let d = Matrix3::from_diagonal(&eig.eigenvalues.map(f64::sqrt));
-    Some(eig.eigenvectors * d * eig.eigenvectors.transpose())
 }
 
 #[cfg(test)]
@@ -163,7 +198,13 @@ mod tests {
     #[test]
     fn square_root_squares_back() {
         let k = Matrix3::new(2.0, 0.3, 0.1, 0.3, 1.5, -0.2, 0.1, -0.2, 1.0);
-        let r = sqrt_spd(&k).unwrap();
+        // centred at the origin with radius 1: K is A
+        let q = Quadric {
+            a: k,
+            b: Vector3::zeros(),
+            c: -1.0,
+        };
+        let r = q.centred().unwrap().root;
         assert!((r * r - k).norm() < 1e-12);
         assert!((r - r.transpose()).norm() < 1e-14);
     }

@@ -25,7 +25,7 @@ use super::als::params::{quadric, U};
 use super::Calibration;
 use crate::geometry::{angle_diff_deg, heading_deg};
 use nalgebra::DMatrix;
-use nalgebra::{Matrix3, Rotation3, SymmetricEigen, Unit, Vector3};
+use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 
 /// Tilt of the extra probes, radians.
 const PROBE_TILT_RAD: f64 = 10.0 * std::f64::consts::PI / 180.0;
@@ -199,22 +199,15 @@ pub fn heading_sigma_deg(
         return f64::INFINITY;
     }
     let q = quadric(u);
-    let Ok(nominal) = q.to_calibration(scale, field) else {
+    let Ok(centred) = q.centred() else {
         return f64::INFINITY;
     };
-    let Some(chol) = q.a.cholesky() else {
+    let Ok(nominal) = centred.calibration(scale, field) else {
         return f64::INFINITY;
     };
-    let a_inv = chol.inverse();
-    let h0 = -chol.solve(&q.b);
-    let denom = (h0.transpose() * q.a * h0)[(0, 0)] - q.c;
-    let eig = SymmetricEigen::new(q.a / denom);
-    if !(denom > 0.0) || eig.eigenvalues.iter().any(|&l| !(l > 0.0)) {
-        return f64::INFINITY;
-    }
-    let v = eig.eigenvectors;
-    let root = eig.eigenvalues.map(f64::sqrt);
-    let s = v * Matrix3::from_diagonal(&root) * v.transpose();
+    let a_inv = centred.chol.inverse();
+    let (h0, denom) = (centred.h0, centred.denom);
+    let (v, root, s) = (centred.eigenvectors, centred.root_eigenvalues, centred.root);
     // d(centre) and d(square root) along each parameter
     let q0 = quadric(&U::zeros());
     let mut d_s = [Matrix3::zeros(); 9];
