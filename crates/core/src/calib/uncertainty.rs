@@ -305,9 +305,10 @@ mod tests {
         for _ in 0..500 {
             let v = Vector3::new(rng.normal(), rng.normal(), rng.normal());
             let axis = Unit::new_normalize(v);
-            for k in 1..8 {
-                let (sin, cos) = eighth(k).sin_cos();
-                let want = Rotation3::from_axis_angle(&axis, eighth(k));
+            let angles = (1..8).map(eighth).chain([PROBE_TILT_RAD]);
+            for (k, angle) in angles.enumerate() {
+                let (sin, cos) = angle.sin_cos();
+                let want = Rotation3::from_axis_angle(&axis, angle);
                 let got = about(&axis, sin, cos);
                 assert!(
                     want.matrix()
