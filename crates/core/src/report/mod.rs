@@ -79,18 +79,19 @@ const POW10: [f64; 23] = [
 ];
 
 /// `y.round()` (half away from zero), bit for bit, without libm's `round`
-/// (a software routine on baseline x86_64): below 2⁵² the truncation, the
-/// fraction `y − t` and `t ± 1` are all exact; the sign is `y`'s (so −0.3
-/// gives −0.0); larger values, infinities and NaN take `round` itself.
+/// (a software routine on baseline x86_64) and without an integer
+/// conversion: below 2⁵² in magnitude, `|y| + 2⁵²` lands where doubles are
+/// the integers, so the sum is `|y|` rounded to nearest (ties to even) and
+/// taking 2⁵² off again is exact; a tie rounded down (`|y| − r` exactly ½)
+/// goes up instead. The sign is `y`'s (so −0.3 gives −0.0); larger values,
+/// infinities and NaN take `round` itself.
 #[inline]
 pub(crate) fn round_half_away(y: f64) -> f64 {
-    if y.abs() < 4_503_599_627_370_496.0 {
-        let t = (y as i64) as f64;
-        let r = if (y - t).abs() >= 0.5 {
-            t + 1f64.copysign(y)
-        } else {
-            t
-        };
+    const TWO_52: f64 = 4_503_599_627_370_496.0;
+    let a = y.abs();
+    if a < TWO_52 {
+        let r = (a + TWO_52) - TWO_52;
+        let r = if a - r == 0.5 { r + 1.0 } else { r };
         r.copysign(y)
     } else {
         y.round()
