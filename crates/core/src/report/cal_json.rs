@@ -4,7 +4,7 @@
 //! [`CalCounters`] does not compile here until it is written.
 
 use super::cal::Cal;
-use super::fast_json::{tail_str, Tail};
+use super::fast_json::{tail_str, Tail, TailBuf};
 use crate::calib::disturbance::Disturbance;
 use crate::calib::CalCounters;
 
@@ -57,7 +57,8 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>, memo: &mut CalJsonMemo) {
         relearned,
     } = counters;
     out.reserve(1024 + device.len());
-    let mut t = Tail::new();
+    let mut buf = TailBuf::default();
+    let mut t = Tail::new(&mut buf);
     t.put(b"{\"class\":");
     tail_str(&mut t, out, class);
     t.put(b",\"device\":");
@@ -128,7 +129,7 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>, memo: &mut CalJsonMemo) {
 /// `,"M":[[..],[..],[..]]` and `,"H0":[..]`, each when present; both
 /// present, the bytes `memo` kept when they are the same numbers.
 fn calibration(
-    t: &mut Tail,
+    t: &mut Tail<'_>,
     m: &Option<[[f64; 3]; 3]>,
     h0: &Option<[f64; 3]>,
     memo: &mut CalJsonMemo,
@@ -144,7 +145,8 @@ fn calibration(
     match &memo.last {
         Some((k, bytes)) if *k == key => t.put(bytes),
         _ => {
-            let mut fresh = Tail::new();
+            let mut buf = TailBuf::default();
+            let mut fresh = Tail::new(&mut buf);
             write_calibration(&mut fresh, &Some(*m), &Some(*h0));
             let mut bytes = Vec::new();
             fresh.flush(&mut bytes);
@@ -155,7 +157,7 @@ fn calibration(
 }
 
 /// `,"M":[[..],[..],[..]]` and `,"H0":[..]`, each when present.
-fn write_calibration(t: &mut Tail, m: &Option<[[f64; 3]; 3]>, h0: &Option<[f64; 3]>) {
+fn write_calibration(t: &mut Tail<'_>, m: &Option<[[f64; 3]; 3]>, h0: &Option<[f64; 3]>) {
     if let Some(m) = m {
         t.put(b",\"M\":[");
         for (i, row) in m.iter().enumerate() {

@@ -11,12 +11,31 @@
 
 use super::att::Att;
 
-/// A record's numbers and field names, gathered in a fixed buffer on the
-/// stack and copied into the output once: one copy per run of fields
-/// instead of one short copy per key, sign, digit group and point.
-pub(crate) struct Tail {
-    b: [u8; TAIL],
+/// A record's numbers and field names, gathered in a fixed buffer and
+/// copied into the output once: one copy per run of fields instead of one
+/// short copy per key, sign, digit group and point. The buffer is borrowed
+/// ([`TailBuf`]), so a writer of many records zeroes it once, and the length
+/// stays in a register (no store into the buffer can reach it).
+pub(crate) struct Tail<'a> {
+    b: &'a mut [u8; TAIL],
     n: usize,
+}
+
+/// The buffer a [`Tail`] gathers into. Bytes past what a record wrote are
+/// never read, so one buffer serves record after record.
+#[derive(Clone)]
+pub struct TailBuf([u8; TAIL]);
+
+impl Default for TailBuf {
+    fn default() -> TailBuf {
+        TailBuf([0u8; TAIL])
+    }
+}
+
+impl std::fmt::Debug for TailBuf {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("TailBuf")
+    }
 }
 
 /// Room for every field written between two flushes: a key is at most 24
@@ -27,12 +46,9 @@ pub(crate) struct Tail {
 /// rather than overflow.
 const TAIL: usize = 1024;
 
-impl Tail {
-    pub(crate) fn new() -> Tail {
-        Tail {
-            b: [0u8; TAIL],
-            n: 0,
-        }
+impl<'a> Tail<'a> {
+    pub(crate) fn new(buf: &'a mut TailBuf) -> Tail<'a> {
+        Tail { b: &mut buf.0, n: 0 }
     }
 
     #[inline(always)]
@@ -203,7 +219,8 @@ fn iso_time(dst: &mut [u8; WINDOW], us: u64) {
 /// to the same double and this is the shortest form. Anything else goes to
 /// serde_json's own formatter.
 pub fn write_f64(out: &mut Vec<u8>, v: f64) {
-    let mut t = Tail::new();
+    let mut buf = TailBuf::default();
+    let mut t = Tail::new(&mut buf);
     t.num(v);
     t.flush(out);
 }
@@ -314,7 +331,8 @@ static DIGITS3: [u32; 1000] = {
 
 #[cfg(test)]
 fn write_time(out: &mut Vec<u8>, t: crate::time::Timestamp) {
-    let mut b = Tail::new();
+    let mut buf = TailBuf::default();
+    let mut b = Tail::new(&mut buf);
     b.time(t);
     // without the quotes
     out.extend_from_slice(&b.b[1..b.n - 1]);
@@ -346,7 +364,7 @@ pub(crate) fn write_str(out: &mut Vec<u8>, s: &str) {
 
 /// A string known to need no escape (a `&'static str` of the core's own),
 /// into the tail; anything else is flushed and goes through [`write_str`].
-pub(crate) fn tail_str(t: &mut Tail, out: &mut Vec<u8>, s: &str) {
+pub(crate) fn tail_str(t: &mut Tail<'_>, out: &mut Vec<u8>, s: &str) {
     if s.len() <= 32 && plain(s) {
         t.byte(b'"');
         t.put(s.as_bytes());
@@ -360,6 +378,11 @@ pub(crate) fn tail_str(t: &mut Tail, out: &mut Vec<u8>, s: &str) {
 /// Appends `a` as one JSON object (no newline), byte for byte what
 /// `serde_json::to_writer(out, a)` writes.
 pub fn write_att(a: &Att, out: &mut Vec<u8>) {
+    write_att_with(a, out, &mut TailBuf::default());
+}
+
+/// [`write_att`] gathering in `buf`, which a writer of many records keeps.
+pub fn write_att_with(a: &Att, out: &mut Vec<u8>, buf: &mut TailBuf) {
     // exhaustive on purpose: a field added to Att does not compile here
     // until it is written
     let Att {
@@ -388,7 +411,7 @@ pub fn write_att(a: &Att, out: &mut Vec<u8>) {
         temp,
     } = a;
     out.reserve(512 + device.len());
-    let mut t = Tail::new();
+    let mut t = Tail::new(buf);
     // the class every ATT has, and one-letter statuses, as constant-length
     // stores; any other string as `tail_str`
     if *class == "ATT" {
