@@ -231,18 +231,29 @@ pub fn write_f64(out: &mut Vec<u8>, v: f64) {
 #[inline(always)]
 fn micros(v: f64) -> Option<u64> {
     let a = v.abs();
-    // serde_json switches to exponent notation below 1e-5; NaN fails here
-    if !(a < 1e9 && (a == 0.0 || a >= 1e-5)) {
-        return None;
+    // serde_json switches to exponent notation below 1e-5; positive
+    // doubles order as their bit patterns, so one unsigned comparison
+    // tests the range (NaN and infinities lie above it)
+    let bits = a.to_bits();
+    if bits.wrapping_sub(MIN_FAST) >= MAX_FAST - MIN_FAST {
+        return (bits == 0).then_some(0);
     }
-    // nearest integer, half away from zero, without libm's round (a
-    // software routine on baseline x86_64); a wrong pick fails the
-    // exactness check and takes the general path. The division is the
+    // the nearest integer: below 2⁵², `x + 2⁵²` lands where doubles are
+    // the integers, its low bits the integer (ties to even; a tie is no
+    // six-place decimal and fails the check below). The division is the
     // cheapest exact test measured (an integer comparison of the scaled
     // significands costs more).
-    let n = (a * 1e6 + 0.5) as i64;
-    (n as f64 / 1e6 == a).then_some(n as u64)
+    let shifted = a * 1e6 + TWO_52;
+    let n = shifted.to_bits() - TWO_52.to_bits();
+    ((shifted - TWO_52) / 1e6 == a).then_some(n)
 }
+
+/// The bit patterns of 1e-5 and 1e9, the ends of the fast path.
+const MIN_FAST: u64 = 1e-5f64.to_bits();
+const MAX_FAST: u64 = 1e9f64.to_bits();
+
+/// 2⁵²: above it every double is an integer (and `10⁹ · 10⁶` is below it).
+const TWO_52: f64 = 4_503_599_627_370_496.0;
 
 /// The widest number [`decimal`] writes (17 bytes) plus the slack of its
 /// whole-word stores.
