@@ -291,10 +291,24 @@ fn decimal(dst: &mut [u8; WINDOW], neg: bool, micros: u64) -> usize {
 /// `x` (below 1000) without leading zeros at `p`; the position after it.
 #[inline(always)]
 fn leading3(dst: &mut [u8; WINDOW], p: usize, x: u32) -> usize {
-    let len = 1 + usize::from(x >= 10) + usize::from(x >= 100);
-    store(dst, p, u64::from(DIGITS3[x as usize] >> (8 * (3 - len))));
-    p + len
+    let d = LEADING3[x as usize % 1000];
+    // the length byte lands past the digits, where the next store writes
+    store(dst, p, u64::from(d));
+    p + (d >> 24) as usize
 }
+
+/// "0" to "999" as ASCII without leading zeros, the first digit in the
+/// lowest byte, the number of digits in the highest.
+static LEADING3: [u32; 1000] = {
+    let mut t = [0u32; 1000];
+    let mut i = 0;
+    while i < 1000 {
+        let len = 1 + (i >= 10) as u32 + (i >= 100) as u32;
+        t[i] = DIGITS3[i] >> (8 * (3 - len)) | len << 24;
+        i += 1;
+    }
+    t
+};
 
 /// An integer part of a million or more (below 10⁹), digit by digit.
 #[cold]
