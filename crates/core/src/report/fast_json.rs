@@ -10,6 +10,7 @@
 //! written here.
 
 use super::att::Att;
+use std::sync::Arc;
 
 /// A record's numbers and field names, gathered in a fixed buffer and
 /// copied into the output once: one copy per run of fields instead of one
@@ -90,22 +91,10 @@ impl<'a> Tail<'a> {
                     self.n += decimal(dst, neg, micros);
                 }
             }
-            None => self.general(v),
+            None => self.n = general(self.b, self.n, v),
         }
     }
 
-    /// `v` through serde_json's own formatter: not a short decimal, or not
-    /// finite (serde_json's choice then is `null`).
-    #[cold]
-    #[inline(never)]
-    fn general(&mut self, v: f64) {
-        let mut d = [0u8; 32];
-        let mut w = &mut d[..];
-        if serde_json::to_writer(&mut w, &v).is_ok() {
-            let len = 32 - w.len();
-            self.put(&d[..len]);
-        }
-    }
 
     /// `key` then `v`, for a present number; nothing for `None`.
     #[inline(always)]
@@ -157,16 +146,39 @@ impl<'a> Tail<'a> {
                 iso_time(dst, us);
                 self.n += 26;
             }
-            _ => self.general_time(t),
+            _ => self.n = general_time(self.b, self.n, t),
         }
     }
+}
 
-    #[cold]
-    #[inline(never)]
-    fn general_time(&mut self, t: crate::time::Timestamp) {
-        let text = format!("\"{t}\"");
-        self.put(text.as_bytes());
+// The slow paths take the buffer and the length, not the `Tail`: a tail
+// whose address is never taken stays in registers, and stores into its
+// buffer cannot be taken to reach its length.
+
+/// `v` through serde_json's own formatter at `n` in `b` (not a short
+/// decimal, or not finite: serde_json's choice then is `null`); the length
+/// after it.
+#[cold]
+#[inline(never)]
+fn general(b: &mut [u8; TAIL], n: usize, v: f64) -> usize {
+    let mut d = [0u8; 32];
+    let mut w = &mut d[..];
+    let mut t = Tail { b, n };
+    if serde_json::to_writer(&mut w, &v).is_ok() {
+        let len = 32 - w.len();
+        t.put(&d[..len]);
     }
+    t.n
+}
+
+/// `t` through `Display`, quoted, at `n` in `b`; the length after it.
+#[cold]
+#[inline(never)]
+fn general_time(b: &mut [u8; TAIL], n: usize, t: crate::time::Timestamp) -> usize {
+    let text = format!("\"{t}\"");
+    let mut t = Tail { b, n };
+    t.put(text.as_bytes());
+    t.n
 }
 
 /// Below 2⁵³ µs (the year 2255) a time's microseconds are exact as f64 and
@@ -389,6 +401,8 @@ pub(crate) fn write_str(out: &mut Vec<u8>, s: &str) {
 
 /// A string known to need no escape (a `&'static str` of the core's own),
 /// into the tail; anything else is flushed and goes through [`write_str`].
+/// Inlined, so the tail's address is never taken.
+#[inline(always)]
 pub(crate) fn tail_str(t: &mut Tail<'_>, out: &mut Vec<u8>, s: &str) {
     if s.len() <= 32 && plain(s) {
         t.byte(b'"');
@@ -400,14 +414,26 @@ pub(crate) fn tail_str(t: &mut Tail<'_>, out: &mut Vec<u8>, s: &str) {
     }
 }
 
+/// What a writer of many `ATT` lines keeps from one to the next: the buffer
+/// they are gathered in (zeroed once), and which device's line start the
+/// buffer still holds from the last line.
+#[derive(Clone, Debug, Default)]
+pub struct AttWriter {
+    buf: TailBuf,
+    /// The device, and the length of `{"class":"ATT","device":…,"time":`
+    /// at the start of `buf`, when the last line was gathered whole.
+    head: Option<(Arc<str>, usize)>,
+}
+
 /// Appends `a` as one JSON object (no newline), byte for byte what
 /// `serde_json::to_writer(out, a)` writes.
 pub fn write_att(a: &Att, out: &mut Vec<u8>) {
-    write_att_with(a, out, &mut TailBuf::default());
+    write_att_with(a, out, &mut AttWriter::default());
 }
 
-/// [`write_att`] gathering in `buf`, which a writer of many records keeps.
-pub fn write_att_with(a: &Att, out: &mut Vec<u8>, buf: &mut TailBuf) {
+/// [`write_att`] through `w`, which a writer of many records keeps: a line
+/// of the same device as the last starts from the bytes it left.
+pub fn write_att_with(a: &Att, out: &mut Vec<u8>, w: &mut AttWriter) {
     // exhaustive on purpose: a field added to Att does not compile here
     // until it is written
     let Att {
@@ -436,18 +462,26 @@ pub fn write_att_with(a: &Att, out: &mut Vec<u8>, buf: &mut TailBuf) {
         temp,
     } = a;
     out.reserve(512 + device.len());
-    let mut t = Tail::new(buf);
-    // the class every ATT has, and one-letter statuses, as constant-length
-    // stores; any other string as `tail_str`
-    if *class == "ATT" {
-        t.put(b"{\"class\":\"ATT\",\"device\":");
+    let start = out.len();
+    let att = *class == "ATT";
+    let kept = w.head.take().filter(|(d, _)| att && Arc::ptr_eq(d, device));
+    let mut t = Tail::new(&mut w.buf);
+    if let Some((_, len)) = kept {
+        t.n = len;
     } else {
-        t.put(b"{\"class\":");
-        tail_str(&mut t, out, class);
-        t.put(b",\"device\":");
+        // the class every ATT has, and one-letter statuses, as constant-length
+        // stores; any other string as `tail_str`
+        if att {
+            t.put(b"{\"class\":\"ATT\",\"device\":");
+        } else {
+            t.put(b"{\"class\":");
+            tail_str(&mut t, out, class);
+            t.put(b",\"device\":");
+        }
+        tail_str(&mut t, out, device);
+        t.put(b",\"time\":");
     }
-    tail_str(&mut t, out, device);
-    t.put(b",\"time\":");
+    let head = t.n;
     t.time(*time);
     t.field(b",\"heading\":", *heading);
     t.put(b",\"mag_st\":");
@@ -474,6 +508,10 @@ pub fn write_att_with(a: &Att, out: &mut Vec<u8>, buf: &mut TailBuf) {
     t.field(b",\"gyro_z\":", *gyro_z);
     t.field(b",\"temp\":", *temp);
     t.byte(b'}');
+    // nothing flushed before the end: the line's start stays in the buffer
+    if att && out.len() == start {
+        w.head = Some((device.clone(), head));
+    }
     t.flush(out);
 }
 
@@ -778,6 +816,37 @@ mod tests {
             let mut out = Vec::new();
             write_time(&mut out, t);
             assert_eq!(String::from_utf8(out).unwrap(), t.to_string(), "{}", t.0);
+        }
+    }
+
+    #[test]
+    fn a_writer_kept_across_lines_writes_serde_jsons() {
+        // the same devices again and again, the class and the statuses
+        // changing under them, so the kept line start is taken, dropped
+        // and made again
+        let devices: Vec<Arc<str>> = ["/dev/imu0", "/dev/imu0", "a \"q\"", "/dev/serial/by-id/x"]
+            .iter()
+            .map(|d| Arc::from(*d))
+            .collect();
+        let mut rng = Rng::new(6);
+        let mut w = AttWriter::default();
+        let mut fast = Vec::new();
+        for i in 0..20_000 {
+            let mut a = random_att(&mut rng, "");
+            a.device = devices[(i / 7 + i % 3) % devices.len()].clone();
+            const STATUSES: [&str; 5] = ["N", "C", "N", "NC", "\""];
+            a.mag_st = STATUSES[i / 5 % STATUSES.len()];
+            if i % 11 == 0 {
+                a.class = "ATTX";
+            }
+            fast.clear();
+            write_att_with(&a, &mut fast, &mut w);
+            let slow = serde_json::to_vec(&a).unwrap();
+            assert_eq!(
+                String::from_utf8_lossy(&fast),
+                String::from_utf8_lossy(&slow),
+                "record {i}"
+            );
         }
     }
 

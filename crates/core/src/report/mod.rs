@@ -32,8 +32,8 @@ pub enum Record {
 #[derive(Clone, Debug, Default)]
 pub struct RecordWriter {
     cal: cal_json::CalJsonMemo,
-    /// Where `ATT`'s bytes are gathered, zeroed once.
-    buf: fast_json::TailBuf,
+    /// What one `ATT` line leaves for the next.
+    att: fast_json::AttWriter,
 }
 
 impl RecordWriter {
@@ -41,7 +41,7 @@ impl RecordWriter {
     pub fn write(&mut self, r: &Record, out: &mut Vec<u8>) {
         // serde_json's bytes, written by hand (the tests compare them)
         match r {
-            Record::Att(a) => fast_json::write_att_with(a, out, &mut self.buf),
+            Record::Att(a) => fast_json::write_att_with(a, out, &mut self.att),
             Record::Cal(c) => cal_json::write_cal(c, out, &mut self.cal),
         }
         out.push(b'\n');
