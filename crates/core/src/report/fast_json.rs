@@ -79,29 +79,55 @@ impl<'a> Tail<'a> {
     #[inline(always)]
     pub(crate) fn num(&mut self, v: f64) {
         match micros(v) {
-            // digits go straight into the buffer (a window that cannot be
-            // had near its end, never reached by a record, refuses as `put`)
-            Some(micros) => {
-                let neg = v.is_sign_negative();
-                if let Some(dst) = self
-                    .b
-                    .get_mut(self.n..self.n + WINDOW)
-                    .and_then(|w| <&mut [u8; WINDOW]>::try_from(w).ok())
-                {
-                    self.n += decimal(dst, neg, micros);
-                }
-            }
+            Some(micros) => self.decimal(v, micros),
             None => self.n = general(self.b, self.n, v),
         }
     }
 
+    /// `v`, whose `micros` are known, on the fast path.
+    #[inline(always)]
+    fn decimal(&mut self, v: f64, micros: u64) {
+        // digits go straight into the buffer (a window that cannot be had
+        // near its end, never reached by a record, refuses as `put`)
+        if let Some(dst) = self
+            .b
+            .get_mut(self.n..self.n + WINDOW)
+            .and_then(|w| <&mut [u8; WINDOW]>::try_from(w).ok())
+        {
+            self.n += decimal(dst, v.is_sign_negative(), micros);
+        }
+    }
 
-    /// `key` then `v`, for a present number; nothing for `None`.
+
+    /// `key` then `v`, for a present number; nothing for `None`. On the
+    /// fast path the key and the digits share one window: one bounds check.
     #[inline(always)]
     pub(crate) fn field(&mut self, key: &[u8], v: Option<f64>) {
-        if let Some(v) = v {
-            self.put(key);
-            self.num(v);
+        let Some(v) = v else {
+            return;
+        };
+        match micros(v) {
+            Some(micros) if key.len() > KEY_MAX => {
+                self.put(key);
+                self.decimal(v, micros);
+            }
+            Some(micros) => {
+                if let Some(w) = self
+                    .b
+                    .get_mut(self.n..self.n + KEY_MAX + WINDOW)
+                    .and_then(|w| <&mut [u8; KEY_MAX + WINDOW]>::try_from(w).ok())
+                {
+                    let (k, rest) = w.split_at_mut(key.len());
+                    k.copy_from_slice(key);
+                    if let Some(dst) = rest.first_chunk_mut::<WINDOW>() {
+                        self.n += key.len() + decimal(dst, v.is_sign_negative(), micros);
+                    }
+                }
+            }
+            None => {
+                self.put(key);
+                self.n = general(self.b, self.n, v);
+            }
         }
     }
 
@@ -271,6 +297,9 @@ const TWO_52: f64 = 4_503_599_627_370_496.0;
 /// whole-word stores.
 const WINDOW: usize = 32;
 
+/// The longest key [`Tail::field`] writes in the window of its number.
+const KEY_MAX: usize = 24;
+
 /// `-` if `neg`, then `micros / 10⁶` (below 10¹⁵) with its integer part and
 /// one to six decimals, trailing zeros trimmed (`12.5`, `-0.0`, `3.0`),
 /// into `dst`; the bytes written. Digits come three at a time from
@@ -306,7 +335,8 @@ fn leading3(dst: &mut [u8; WINDOW], p: usize, x: u32) -> usize {
     let d = LEADING3[x as usize % 1000];
     // the length byte lands past the digits, where the next store writes
     store(dst, p, u64::from(d));
-    p + (d >> 24) as usize
+    // the mask tells the compiler what the table holds (1 to 3)
+    p + (d >> 24 & 3) as usize
 }
 
 /// "0" to "999" as ASCII without leading zeros, the first digit in the
@@ -340,7 +370,9 @@ fn long_int(dst: &mut [u8; WINDOW], p: usize, mut int: u64) -> usize {
     if let Some(w) = dst.get_mut(p..p + len) {
         w.copy_from_slice(&d[i..]);
     }
-    p + len
+    // at most ten (a sign and nine digits): saying so spares the caller
+    // a bounds check
+    (p + len).min(WINDOW - 8)
 }
 
 /// The low bytes of `word` at `at` (eight bytes stored, the window's slack
