@@ -163,13 +163,21 @@ impl<'a> Tail<'a> {
     /// anything else through `Display` itself.
     #[inline(always)]
     pub(crate) fn time(&mut self, t: crate::time::Timestamp) {
+        let mut date = Date::NONE;
+        self.time_on(t, &mut date);
+    }
+
+    /// [`Self::time`], the date's bytes taken from `date` when the day is
+    /// the one it holds (and kept there for the next time).
+    #[inline(always)]
+    fn time_on(&mut self, t: crate::time::Timestamp, date: &mut Date) {
         let window = self
             .b
             .get_mut(self.n..self.n + WINDOW)
             .and_then(|w| <&mut [u8; WINDOW]>::try_from(w).ok());
         match (window, u64::try_from(t.0)) {
             (Some(dst), Ok(us)) if us < EXACT_US => {
-                iso_time(dst, us);
+                iso_time(dst, us, date);
                 self.n += 26;
             }
             _ => self.n = general_time(self.b, self.n, t),
@@ -213,28 +221,67 @@ fn general_time(b: &mut [u8; TAIL], n: usize, t: crate::time::Timestamp) -> usiz
 /// being one: `Display`'s `round(us / 1000.0)` is `(us + 500) / 1000`.
 const EXACT_US: u64 = 1 << 53;
 
+/// The first eleven bytes of a time, `"YYYY-MM-DD`, of one day after the
+/// epoch: the date changes once a day, the rest of a time every line.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Date {
+    day: u64,
+    /// `"YYYY-MM` and `-DD`, as [`iso_time`] stores them.
+    words: [u64; 2],
+}
+
+impl Date {
+    /// No day: the next time makes its date.
+    const NONE: Date = Date {
+        day: u64::MAX,
+        words: [0; 2],
+    };
+
+    /// The date of `day` days after the epoch (1970 to 2255).
+    #[cold]
+    fn of(day: u64) -> Date {
+        let (y, mo, d) = crate::time::civil_from_days(day as i64);
+        // every field is in range here: y in 1970..=2255, the rest by construction
+        let y = y as u32;
+        let year =
+            u64::from(DIGITS3[(y / 10) as usize % 1000]) | u64::from(b'0' + (y % 10) as u8) << 24;
+        Date {
+            day,
+            words: [
+                u64::from(b'"') | year << 8 | u64::from(b'-') << 40 | two_digits(mo) << 48,
+                u64::from(b'-') | two_digits(d) << 8,
+            ],
+        }
+    }
+}
+
+/// `v` (below 100) as two ASCII digits, the first in the lowest byte.
+#[inline(always)]
+fn two_digits(v: u32) -> u64 {
+    u64::from(DIGITS3[v as usize % 1000] >> 8)
+}
+
 /// `"YYYY-MM-DDThh:mm:ss.mmmZ"` (26 bytes, quotes included) of `us`
 /// microseconds after the epoch (below [`EXACT_US`]) into `dst`, as eight-
 /// byte stores each of which overwrites only the scratch the one before
-/// left.
+/// left; the date from `date`, made again there when the day is another.
 #[inline(always)]
-fn iso_time(dst: &mut [u8; WINDOW], us: u64) {
+fn iso_time(dst: &mut [u8; WINDOW], us: u64, date: &mut Date) {
     let ms_total = (us + 500) / 1000;
     let secs = ms_total / 1000;
     let ms = (ms_total % 1000) as usize;
+    let day = secs / 86_400;
     let sod = (secs % 86_400) as u32;
-    let (y, mo, d) = crate::time::civil_from_days((secs / 86_400) as i64);
-    // every field is in range here: y in 1970..=2255, the rest by construction
-    let two = |v: u32| u64::from(DIGITS3[v as usize % 1000] >> 8);
-    let y = y as u32;
-    let year =
-        u64::from(DIGITS3[(y / 10) as usize % 1000]) | u64::from(b'0' + (y % 10) as u8) << 24;
+    if date.day != day {
+        *date = Date::of(day);
+    }
+    let two = two_digits;
     let c = |b: u8| u64::from(b);
-    store(dst, 0, c(b'"') | year << 8 | c(b'-') << 40 | two(mo) << 48);
+    store(dst, 0, date.words[0]);
     store(
         dst,
         8,
-        c(b'-') | two(d) << 8 | c(b'T') << 24 | two(sod / 3600) << 32 | c(b':') << 48,
+        date.words[1] | c(b'T') << 24 | two(sod / 3600) << 32 | c(b':') << 48,
     );
     store(
         dst,
@@ -449,12 +496,24 @@ pub(crate) fn tail_str(t: &mut Tail<'_>, out: &mut Vec<u8>, s: &str) {
 /// What a writer of many `ATT` lines keeps from one to the next: the buffer
 /// they are gathered in (zeroed once), and which device's line start the
 /// buffer still holds from the last line.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct AttWriter {
     buf: TailBuf,
     /// The device, and the length of `{"class":"ATT","device":…,"time":`
     /// at the start of `buf`, when the last line was gathered whole.
     head: Option<(Arc<str>, usize)>,
+    /// The date of the last line's time.
+    date: Date,
+}
+
+impl Default for AttWriter {
+    fn default() -> AttWriter {
+        AttWriter {
+            buf: TailBuf::default(),
+            head: None,
+            date: Date::NONE,
+        }
+    }
 }
 
 /// Appends `a` as one JSON object (no newline), byte for byte what
@@ -514,7 +573,7 @@ pub fn write_att_with(a: &Att, out: &mut Vec<u8>, w: &mut AttWriter) {
         t.put(b",\"time\":");
     }
     let head = t.n;
-    t.time(*time);
+    t.time_on(*time, &mut w.date);
     t.field(b",\"heading\":", *heading);
     t.put(b",\"mag_st\":");
     match mag_st.as_bytes() {
@@ -783,9 +842,14 @@ mod tests {
         // iso_time itself (not `time`, which could fall back to Display):
         // each day's first instant and the half milliseconds either side of
         // it, so every month, year and leap day boundary is crossed
-        let iso = |us: u64| {
+        // one date kept throughout, as a writer keeps it, and a fresh one
+        let mut date = Date::NONE;
+        let mut iso = |us: u64| {
             let mut w = [0u8; WINDOW];
-            iso_time(&mut w, us);
+            iso_time(&mut w, us, &mut date);
+            let (mut fresh, mut none) = ([0u8; WINDOW], Date::NONE);
+            iso_time(&mut fresh, us, &mut none);
+            assert_eq!(w, fresh, "{us}");
             String::from_utf8(w[..26].to_vec()).unwrap()
         };
         let last_day = (EXACT_US - 1) / 86_400_000_000;
