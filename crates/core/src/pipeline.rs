@@ -320,10 +320,6 @@ impl Pipeline {
             };
             (&levelled, mag.map(|m| l.apply(&m)))
         };
-        let mut att = Att::new(self.cfg.device.clone(), s.time, status.letter());
-        if let Some(a) = &s.accel_g {
-            att.set_accel_g(a);
-        }
         let for_attitude = match self.calibrator.status_for_attitude() {
             MagStatus::Normal if held_back => MagStatus::Calibrating,
             other => other,
@@ -334,49 +330,68 @@ impl Pipeline {
             self.attitude
                 .anchor_heading(&|raw| Some(level.apply(&cal.apply(raw))));
         }
-        if let Some(t) = self
+        let angles = self
             .attitude
             .update(s, mag.as_ref(), for_attitude, moving, dt_s)
-        {
-            let mut a = t.attitude;
-            let offset = self.cfg.heading_offset_deg;
-            if offset != 0.0 {
-                a.mheading_deg = a.mheading_deg.map(|h| (h + offset).rem_euclid(360.0));
-            }
-            let true_h = a
-                .mheading_deg
-                .and_then(|h| declination.map(|d| (h + d).rem_euclid(360.0)));
-            att.set_angles(true_h, a.mheading_deg, a.pitch_deg, a.roll_deg, a.dip_deg);
-            if a.mheading_deg.is_some() && self.calibrator.determined() {
-                att.heading_unc_deg = self
-                    .calibrator
-                    .heading_sigma_deg()
-                    .filter(|s| s.is_finite())
-                    .map(|s| crate::report::round(2.0 * s, 2));
-            }
-            att.rot = t
-                .rot_dpm
-                .filter(|r| r.is_finite())
-                .map(|r| crate::report::round(r, 2));
-        }
+            .map(|t| {
+                let mut a = t.attitude;
+                let offset = self.cfg.heading_offset_deg;
+                if offset != 0.0 {
+                    a.mheading_deg = a.mheading_deg.map(|h| (h + offset).rem_euclid(360.0));
+                }
+                let true_h = a
+                    .mheading_deg
+                    .and_then(|h| declination.map(|d| (h + d).rem_euclid(360.0)));
+                let unc = if a.mheading_deg.is_some() && self.calibrator.determined() {
+                    self.calibrator
+                        .heading_sigma_deg()
+                        .filter(|s| s.is_finite())
+                        .map(|s| crate::report::round(2.0 * s, 2))
+                } else {
+                    None
+                };
+                let rot = t
+                    .rot_dpm
+                    .filter(|r| r.is_finite())
+                    .map(|r| crate::report::round(r, 2));
+                (a, true_h, unc, rot)
+            });
         // "N" once the heading moved onto a newly trusted calibration has
         // settled (the filter was told at once, above)
-        if self.settle.settling(
+        let settling = self.settle.settling(
             status,
             s.time,
             self.attitude.heading_disagreement(),
             self.calibrator.n_bound_deg(),
-        ) {
-            att.mag_st = MagStatus::Calibrating.letter();
+        );
+        // the record is made where it is kept (it is 360 bytes: a copy
+        // each way costs more than the rest of this), so it is made by
+        // `resize_with`, which writes it in place once there is room
+        let letter = if settling {
+            MagStatus::Calibrating
+        } else {
+            status
+        };
+        out.resize_with(out.len() + 1, || {
+            Record::Att(Att::new(self.cfg.device.clone(), s.time, letter.letter()))
+        });
+        if let Some(Record::Att(att)) = out.last_mut() {
+            if let Some(a) = &s.accel_g {
+                att.set_accel_g(a);
+            }
+            if let Some((a, true_h, unc, rot)) = angles {
+                att.set_angles(true_h, a.mheading_deg, a.pitch_deg, a.roll_deg, a.dip_deg);
+                att.heading_unc_deg = unc;
+                att.rot = rot;
+            }
+            if let Some(m) = &mag {
+                att.set_mag_places(m, self.mag_places);
+            }
+            if let Some(w) = &s.gyro_dps {
+                att.set_gyro_dps(w);
+            }
+            att.temp = s.temp_c.map(|t| crate::report::round(t, 2));
         }
-        if let Some(m) = &mag {
-            att.set_mag_places(m, self.mag_places);
-        }
-        if let Some(w) = &s.gyro_dps {
-            att.set_gyro_dps(w);
-        }
-        att.temp = s.temp_c.map(|t| crate::report::round(t, 2));
-        out.push(Record::Att(att));
 
         let due = match self.last_cal {
             None => true,
