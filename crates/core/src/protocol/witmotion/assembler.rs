@@ -65,6 +65,7 @@ impl Assembler {
     }
 
     /// Takes one packet read at `host_time`; completed samples go to `out`.
+    #[inline(always)]
     pub fn push(&mut self, packet: &Packet, host_time: Timestamp, out: &mut Vec<Sample>) {
         let kind = kind_of(packet);
         if kind == 0x5F {

@@ -47,6 +47,10 @@ impl Decoder {
     }
 
     /// The next checked frame, or `None` when more bytes are needed.
+    /// Inlined into the source's loop, as are the packet's parse and the
+    /// assembler's push: a frame then goes from the buffer to the sample
+    /// in registers, without three calls and two returns through memory.
+    #[inline(always)]
     pub fn next_frame(&mut self) -> Option<Frame> {
         loop {
             // Skip to the next possible header in one step.

@@ -73,6 +73,7 @@ pub enum Packet {
 
 impl Packet {
     /// The meaning of one checked frame.
+    #[inline(always)]
     pub fn parse(frame: &Frame, scales: &Scales) -> Packet {
         let w = |i| f64::from(frame.word(i));
         let scaled = |fs: f64| {
