@@ -24,8 +24,10 @@ pub const MAX_MAG_RAW: f64 = 1.0e7;
 /// Smallest magnitude of a non-zero magnetometer reading, raw units.
 pub const MIN_MAG_RAW: f64 = 1.0e-6;
 
+/// Every component finite and at most `max` in magnitude (NaN and the
+/// infinities fail the comparison itself).
 fn within(v: &Vector3<f64>, max: f64) -> bool {
-    v.iter().all(|x| x.is_finite() && x.abs() <= max)
+    v.iter().all(|x| x.abs() <= max)
 }
 
 /// Removes implausible values from `s`; returns how many fields it removed.
