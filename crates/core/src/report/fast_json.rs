@@ -49,7 +49,10 @@ const TAIL: usize = 1024;
 
 impl<'a> Tail<'a> {
     pub(crate) fn new(buf: &'a mut TailBuf) -> Tail<'a> {
-        Tail { b: &mut buf.0, n: 0 }
+        Tail {
+            b: &mut buf.0,
+            n: 0,
+        }
     }
 
     #[inline(always)]
@@ -97,7 +100,6 @@ impl<'a> Tail<'a> {
             self.n += decimal(dst, v.is_sign_negative(), micros);
         }
     }
-
 
     /// `key` then `v`, for a present number; nothing for `None`. On the
     /// fast path the key and the digits share one window: one bounds check.
