@@ -133,6 +133,35 @@ impl<'a> Tail<'a> {
         }
     }
 
+    /// [`Self::field`], its bytes copied from `memo` when the value is the
+    /// one it holds, and kept there when it is not.
+    #[inline(always)]
+    fn field_kept(&mut self, key: &[u8], v: Option<f64>, memo: &mut FieldMemo) {
+        let Some(x) = v else {
+            return;
+        };
+        if memo.len != 0 && memo.bits == x.to_bits() {
+            if let Some(w) = self
+                .b
+                .get_mut(self.n..self.n + MEMO)
+                .and_then(|w| <&mut [u8; MEMO]>::try_from(w).ok())
+            {
+                // bytes past the field's are scratch, as the window's are
+                *w = memo.bytes;
+                self.n += memo.len;
+            }
+            return;
+        }
+        let start = self.n;
+        self.field(key, v);
+        *memo = FieldMemo::NONE;
+        if let Some(bytes) = self.b.get(start..self.n).filter(|b| b.len() <= MEMO) {
+            memo.bytes[..bytes.len()].copy_from_slice(bytes);
+            memo.len = bytes.len();
+            memo.bits = x.to_bits();
+        }
+    }
+
     /// `[a,b,c]`.
     pub(crate) fn array3(&mut self, v: &[f64; 3]) {
         self.byte(b'[');
@@ -506,6 +535,32 @@ pub struct AttWriter {
     head: Option<(Arc<str>, usize)>,
     /// The date of the last line's time.
     date: Date,
+    /// The two fields that seldom change from one line to the next: the
+    /// heading's uncertainty (it follows the calibration, once a second)
+    /// and the temperature.
+    unc: FieldMemo,
+    temp: FieldMemo,
+}
+
+/// A field's bytes (key and number) for the bit pattern of its last value.
+#[derive(Clone, Copy, Debug)]
+struct FieldMemo {
+    bits: u64,
+    /// 0: nothing kept.
+    len: usize,
+    bytes: [u8; MEMO],
+}
+
+/// Room for a kept field: the longest key (24 bytes) and a fast-path
+/// number (17) fit.
+const MEMO: usize = 48;
+
+impl FieldMemo {
+    const NONE: FieldMemo = FieldMemo {
+        bits: 0,
+        len: 0,
+        bytes: [0; MEMO],
+    };
 }
 
 impl Default for AttWriter {
@@ -514,6 +569,8 @@ impl Default for AttWriter {
             buf: TailBuf::default(),
             head: None,
             date: Date::NONE,
+            unc: FieldMemo::NONE,
+            temp: FieldMemo::NONE,
         }
     }
 }
@@ -583,7 +640,7 @@ pub fn write_att_with(a: &Att, out: &mut Vec<u8>, w: &mut AttWriter) {
         _ => tail_str(&mut t, out, mag_st),
     }
     t.field(b",\"mheading\":", *mheading);
-    t.field(b",\"heading_unc_deg\":", *heading_unc_deg);
+    t.field_kept(b",\"heading_unc_deg\":", *heading_unc_deg, &mut w.unc);
     t.field(b",\"pitch\":", *pitch);
     t.field(b",\"roll\":", *roll);
     t.field(b",\"rot\":", *rot);
@@ -599,7 +656,7 @@ pub fn write_att_with(a: &Att, out: &mut Vec<u8>, w: &mut AttWriter) {
     t.field(b",\"gyro_x\":", *gyro_x);
     t.field(b",\"gyro_y\":", *gyro_y);
     t.field(b",\"gyro_z\":", *gyro_z);
-    t.field(b",\"temp\":", *temp);
+    t.field_kept(b",\"temp\":", *temp, &mut w.temp);
     t.byte(b'}');
     // nothing flushed before the end: the line's start stays in the buffer
     if att && out.len() == start {
@@ -929,8 +986,22 @@ mod tests {
         let mut rng = Rng::new(6);
         let mut w = AttWriter::default();
         let mut fast = Vec::new();
+        // the kept fields repeat, change, go missing, and take values off
+        // the fast path and signed zeros
+        const SLOW: [Option<f64>; 6] = [
+            Some(25.0),
+            Some(-0.0),
+            Some(0.0),
+            None,
+            Some(1.0 / 3.0),
+            Some(0.01),
+        ];
         for i in 0..20_000 {
             let mut a = random_att(&mut rng, "");
+            if i % 5 != 0 {
+                a.temp = SLOW[i / 9 % SLOW.len()];
+                a.heading_unc_deg = SLOW[i / 4 % SLOW.len()];
+            }
             a.device = devices[(i / 7 + i % 3) % devices.len()].clone();
             const STATUSES: [&str; 5] = ["N", "C", "N", "NC", "\""];
             a.mag_st = STATUSES[i / 5 % STATUSES.len()];
