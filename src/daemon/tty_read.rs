@@ -16,10 +16,10 @@ use std::io;
 use std::os::unix::io::RawFd;
 use std::time::{Duration, Instant};
 
-/// How long one [`read`] waits for a first byte (termios `VTIME`, in
-/// tenths of a second).
-pub const WAIT: Duration = Duration::from_millis(100);
+/// termios `VTIME`: tenths of a second one [`read`] waits for a first byte.
 const VTIME: libc::cc_t = 1;
+/// How long one [`read`] waits for a first byte.
+pub const WAIT: Duration = Duration::from_millis(100 * VTIME as u64);
 
 /// Sets `fd` to return from `read` with whatever has arrived, or with
 /// nothing after [`WAIT`]. Reads after a poll are unaffected.
