@@ -8,12 +8,15 @@ use super::fast_json::{tail_str, Tail, TailBuf};
 use crate::calib::disturbance::Disturbance;
 use crate::calib::CalCounters;
 
-/// The bytes of the last `M` and `H0` written, with the bit patterns of
-/// their numbers. Those numbers mostly take serde_json's general path
-/// (seven significant digits) and mostly repeat from one CAL to the next,
-/// so their bytes are made once and given again while they are the same.
+/// What a writer of many `CAL` lines keeps from one to the next: the
+/// buffer they are gathered in (zeroed once), and the bytes of the last `M`
+/// and `H0` written with the bit patterns of their numbers. Those numbers
+/// mostly take serde_json's general path (seven significant digits) and
+/// mostly repeat from one CAL to the next, so their bytes are made once and
+/// given again while they are the same.
 #[derive(Clone, Debug, Default)]
 pub struct CalJsonMemo {
+    buf: TailBuf,
     last: Option<([u64; 12], Vec<u8>)>,
 }
 
@@ -57,8 +60,8 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>, memo: &mut CalJsonMemo) {
         relearned,
     } = counters;
     out.reserve(1024 + device.len());
-    let mut buf = TailBuf::default();
-    let mut t = Tail::new(&mut buf);
+    let CalJsonMemo { buf, last } = memo;
+    let mut t = Tail::new(buf);
     t.put(b"{\"class\":");
     tail_str(&mut t, out, class);
     t.put(b",\"device\":");
@@ -92,7 +95,7 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>, memo: &mut CalJsonMemo) {
     t.field(b",\"scale_counts\":", *scale_counts);
     t.put(b",\"field_strength\":");
     t.num(*field_strength);
-    calibration(&mut t, m, h0, memo);
+    calibration(&mut t, m, h0, last);
     t.flush(out);
     t.put(b",\"coverage\":");
     t.num(*coverage);
@@ -127,12 +130,12 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>, memo: &mut CalJsonMemo) {
 }
 
 /// `,"M":[[..],[..],[..]]` and `,"H0":[..]`, each when present; both
-/// present, the bytes `memo` kept when they are the same numbers.
+/// present, the bytes `last` kept when they are the same numbers.
 fn calibration(
     t: &mut Tail<'_>,
     m: &Option<[[f64; 3]; 3]>,
     h0: &Option<[f64; 3]>,
-    memo: &mut CalJsonMemo,
+    last: &mut Option<([u64; 12], Vec<u8>)>,
 ) {
     let (Some(m), Some(h0)) = (m, h0) else {
         write_calibration(t, m, h0);
@@ -142,16 +145,12 @@ fn calibration(
     for (k, v) in key.iter_mut().zip(m.iter().flatten().chain(h0.iter())) {
         *k = v.to_bits();
     }
-    match &memo.last {
+    match last {
         Some((k, bytes)) if *k == key => t.put(bytes),
         _ => {
-            let mut buf = TailBuf::default();
-            let mut fresh = Tail::new(&mut buf);
-            write_calibration(&mut fresh, &Some(*m), &Some(*h0));
-            let mut bytes = Vec::new();
-            fresh.flush(&mut bytes);
-            t.put(&bytes);
-            memo.last = Some((key, bytes));
+            let start = t.len();
+            write_calibration(t, &Some(*m), &Some(*h0));
+            *last = Some((key, t.since(start).to_vec()));
         }
     }
 }

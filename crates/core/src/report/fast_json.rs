@@ -71,6 +71,16 @@ impl<'a> Tail<'a> {
         }
     }
 
+    /// Bytes gathered so far.
+    pub(crate) fn len(&self) -> usize {
+        self.n
+    }
+
+    /// The bytes gathered from position `start` on.
+    pub(crate) fn since(&self, start: usize) -> &[u8] {
+        self.b.get(start..self.n).unwrap_or_default()
+    }
+
     /// Moves what was gathered to `out`.
     pub(crate) fn flush(&mut self, out: &mut Vec<u8>) {
         out.extend_from_slice(&self.b[..self.n]);
