@@ -6,7 +6,7 @@
 //! facing every way; a bump within the next second must not find a hidden
 //! error), and the worst probe is reported.
 //!
-//! [`heading_sigma_deg`] propagates the parameter covariance to each probe's
+//! [`heading_sigma_of`] propagates the parameter covariance to each probe's
 //! heading to first order, `σ² = J Σ Jᵀ`, with `J` the heading's exact
 //! derivative by the nine parameters (through the centre, the quadric's
 //! scale and the derivative of the matrix square root).
@@ -22,6 +22,7 @@
 //! ellipsoids (the reference then says infinity).
 
 use super::als::params::{quadric, U};
+use super::ellipsoid::Centred;
 use super::Calibration;
 use crate::geometry::{angle_diff_deg, heading_deg};
 use nalgebra::DMatrix;
@@ -157,6 +158,24 @@ fn probes(
     Some(probes)
 }
 
+/// The change of a quadric's `A`, `b` and `c`.
+type Step = (Matrix3<f64>, Vector3<f64>, f64);
+
+/// How the quadric's `A`, `b` and `c` change per unit of each parameter
+/// (the quadric is affine in them): the same for every solve.
+fn unit_steps() -> &'static [Step; 9] {
+    static STEPS: std::sync::OnceLock<[Step; 9]> = std::sync::OnceLock::new();
+    STEPS.get_or_init(|| {
+        let q0 = quadric(&U::zeros());
+        std::array::from_fn(|j| {
+            let mut e = U::zeros();
+            e[j] = 1.0;
+            let qj = quadric(&e);
+            (qj.a - q0.a, qj.b - q0.b, qj.c - q0.c)
+        })
+    })
+}
+
 /// The `k`-th of the eight headings the probes are turned to, radians.
 fn eighth(k: usize) -> f64 {
     k as f64 * std::f64::consts::FRAC_PI_4
@@ -186,9 +205,29 @@ fn about(axis: &Unit<Vector3<f64>>, sin: f64, cos: f64) -> Rotation3<f64> {
 /// imply, for a vehicle whose accelerometer reads `up` and whose field
 /// (body, output units) is `b`, to first order: `σ² = J Σ Jᵀ` per probe.
 /// One eigen-decomposition of a 3×3 matrix. Infinity when `u` is no
-/// ellipsoid or the covariance is not finite.
+/// ellipsoid or the covariance is not finite. The solve calls
+/// [`heading_sigma_of`] with the ellipsoid it already took apart; the tests
+/// hold this form to the probes.
+#[cfg(test)]
 pub fn heading_sigma_deg(
     u: &U,
+    cov: &DMatrix<f64>,
+    scale: f64,
+    field: f64,
+    up: &Vector3<f64>,
+    b: &Vector3<f64>,
+) -> f64 {
+    match quadric(u).centred() {
+        Ok(c) => heading_sigma_of(&c, cov, scale, field, up, b),
+        Err(_) => f64::INFINITY,
+    }
+}
+
+/// The heading σ of parameters whose quadric is the ellipsoid `c` (taken
+/// apart by a caller that needed it for the calibration too); see
+/// `heading_sigma_deg`, the same from the parameters.
+pub fn heading_sigma_of(
+    c: &Centred,
     cov: &DMatrix<f64>,
     scale: f64,
     field: f64,
@@ -198,29 +237,20 @@ pub fn heading_sigma_deg(
     if cov.nrows() != 9 || cov.ncols() != 9 || !cov.iter().all(|v| v.is_finite()) {
         return f64::INFINITY;
     }
-    let q = quadric(u);
-    let Ok(centred) = q.centred() else {
+    let Ok(nominal) = c.calibration(scale, field) else {
         return f64::INFINITY;
     };
-    let Ok(nominal) = centred.calibration(scale, field) else {
-        return f64::INFINITY;
-    };
-    let a_inv = centred.chol.inverse();
-    let (h0, denom) = (centred.h0, centred.denom);
-    let (v, root, s) = (centred.eigenvectors, centred.root_eigenvalues, centred.root);
+    let a_inv = c.chol.inverse();
+    let (a, h0, denom) = (c.a, c.h0, c.denom);
+    let (v, root, s) = (c.eigenvectors, c.root_eigenvalues, c.root);
     // d(centre) and d(square root) along each parameter
-    let q0 = quadric(&U::zeros());
     let mut d_s = [Matrix3::zeros(); 9];
     let mut d_h0 = [Vector3::zeros(); 9];
-    for j in 0..9 {
-        let mut e = U::zeros();
-        e[j] = 1.0;
-        let qj = quadric(&e);
-        let (da, db, dc) = (qj.a - q0.a, qj.b - q0.b, qj.c - q0.c);
+    for (j, (da, db, dc)) in unit_steps().iter().enumerate() {
         let dh0 = -(a_inv * (da * h0 + db));
         let dden =
-            2.0 * (h0.transpose() * q.a * dh0)[(0, 0)] + (h0.transpose() * da * h0)[(0, 0)] - dc;
-        let dk = da / denom - q.a * (dden / (denom * denom));
+            2.0 * (h0.transpose() * a * dh0)[(0, 0)] + (h0.transpose() * da * h0)[(0, 0)] - dc;
+        let dk = da / denom - a * (dden / (denom * denom));
         // S² = K: in K's eigenbasis dS_ij = dK_ij / (√λi + √λj)
         let dkp = v.transpose() * dk * v;
         let dsp = Matrix3::from_fn(|r, c| dkp[(r, c)] / (root[r] + root[c]));

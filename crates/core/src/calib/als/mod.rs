@@ -13,7 +13,7 @@ pub mod moments;
 pub mod params;
 pub mod predict;
 
-use super::uncertainty::heading_sigma_deg;
+use super::uncertainty::heading_sigma_of;
 use super::Calibration;
 use fit::Prior;
 use moments::Moments;
@@ -154,22 +154,25 @@ impl StagedAls {
                     noise,
                 ),
             };
-            let cal = f
+            // `Quadric::to_calibration`, the ellipsoid kept for the heading σ
+            let centred = f.as_ref().and_then(|f| quadric(&f.u).centred().ok());
+            let cal = centred
                 .as_ref()
-                .and_then(|f| quadric(&f.u).to_calibration(scale, field).ok());
+                .and_then(|c| c.calibration(scale, field).ok());
             self.predictors.set(st, cal);
-            fits.push((f, cal));
+            fits.push((f, centred, cal));
         }
         let stage = self.predictors.choose(allowed, self.stage);
-        let (f, cal) = &fits[Stage::ALL.iter().position(|&s| s == stage).unwrap_or(0)];
+        let (f, centred, cal) = &fits[Stage::ALL.iter().position(|&s| s == stage).unwrap_or(0)];
         let f = f.clone()?;
         self.denom = f.denom;
         self.stage = Some(stage);
         let calibration = (*cal)?;
         let b = calibration.apply(raw_now);
-        let sigma_cov_deg = map_cov.as_ref().map_or(f64::INFINITY, |cov| {
-            heading_sigma_deg(&f.u, cov, scale, field, up, &b)
-        });
+        let sigma_cov_deg = match (&map_cov, centred) {
+            (Some(cov), Some(c)) => heading_sigma_of(c, cov, scale, field, up, &b),
+            _ => f64::INFINITY,
+        };
         // What the full model cannot explain either is the sensor's and the
         // room's (no ellipsoid removes it): it costs heading about its own
         // size. What the stage leaves out beyond that is a shape it lacks.
