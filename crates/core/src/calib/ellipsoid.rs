@@ -79,7 +79,6 @@ impl Quadric {
             * Matrix3::from_diagonal(&root_eigenvalues)
             * eig.eigenvectors.transpose();
         Ok(Centred {
-            a: self.a,
             chol,
             h0,
             denom,
@@ -94,8 +93,6 @@ impl Quadric {
 /// shape (`(h - h0)ᵀ K (h - h0) = 1`), `root` = `K^½`.
 #[derive(Clone, Debug)]
 pub struct Centred {
-    /// The quadric's `A`.
-    pub a: Matrix3<f64>,
     /// Cholesky factor of `A`.
     pub chol: Cholesky<f64, U3>,
     /// The centre, in the quadric's units.

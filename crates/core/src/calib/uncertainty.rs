@@ -217,16 +217,19 @@ pub fn heading_sigma_deg(
     up: &Vector3<f64>,
     b: &Vector3<f64>,
 ) -> f64 {
-    match quadric(u).centred() {
-        Ok(c) => heading_sigma_of(&c, cov, scale, field, up, b),
+    let q = quadric(u);
+    match q.centred() {
+        Ok(c) => heading_sigma_of(&q.a, &c, cov, scale, field, up, b),
         Err(_) => f64::INFINITY,
     }
 }
 
-/// The heading σ of parameters whose quadric is the ellipsoid `c` (taken
-/// apart by a caller that needed it for the calibration too); see
-/// `heading_sigma_deg`, the same from the parameters.
+/// The heading σ of parameters whose quadric, of quadratic part `a`, is
+/// the ellipsoid `c` (taken apart by a caller that needed it for the
+/// calibration too); see `heading_sigma_deg`, the same from the parameters.
+#[allow(clippy::too_many_arguments)]
 pub fn heading_sigma_of(
+    a: &Matrix3<f64>,
     c: &Centred,
     cov: &DMatrix<f64>,
     scale: f64,
@@ -241,7 +244,7 @@ pub fn heading_sigma_of(
         return f64::INFINITY;
     };
     let a_inv = c.chol.inverse();
-    let (a, h0, denom) = (c.a, c.h0, c.denom);
+    let (a, h0, denom) = (*a, c.h0, c.denom);
     let (v, root, s) = (c.eigenvectors, c.root_eigenvalues, c.root);
     // d(centre) and d(square root) along each parameter
     let mut d_s = [Matrix3::zeros(); 9];

@@ -155,10 +155,13 @@ impl StagedAls {
                 ),
             };
             // `Quadric::to_calibration`, the ellipsoid kept for the heading σ
-            let centred = f.as_ref().and_then(|f| quadric(&f.u).centred().ok());
+            let centred = f.as_ref().and_then(|f| {
+                let q = quadric(&f.u);
+                q.centred().ok().map(|c| (q.a, c))
+            });
             let cal = centred
                 .as_ref()
-                .and_then(|c| c.calibration(scale, field).ok());
+                .and_then(|(_, c)| c.calibration(scale, field).ok());
             self.predictors.set(st, cal);
             fits.push((f, centred, cal));
         }
@@ -170,7 +173,7 @@ impl StagedAls {
         let calibration = (*cal)?;
         let b = calibration.apply(raw_now);
         let sigma_cov_deg = match (&map_cov, centred) {
-            (Some(cov), Some(c)) => heading_sigma_of(c, cov, scale, field, up, &b),
+            (Some(cov), Some((a, c))) => heading_sigma_of(a, c, cov, scale, field, up, &b),
             _ => f64::INFINITY,
         };
         // What the full model cannot explain either is the sensor's and the
