@@ -324,7 +324,6 @@ impl Pipeline {
             MagStatus::Normal if held_back => MagStatus::Calibrating,
             other => other,
         };
-        let moving = self.calibrator.calibration_moving();
         if let (Some(_), Some(cal)) = (&mag, self.calibrator.current()) {
             let level = &self.cfg.level;
             self.attitude
@@ -332,7 +331,7 @@ impl Pipeline {
         }
         let angles = self
             .attitude
-            .update(s, mag.as_ref(), for_attitude, moving, dt_s)
+            .update(s, mag.as_ref(), for_attitude, dt_s)
             .map(|t| {
                 let mut a = t.attitude;
                 let offset = self.cfg.heading_offset_deg;

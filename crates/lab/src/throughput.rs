@@ -109,7 +109,7 @@ pub fn attitude(p: &Prepared) -> f64 {
     let mut sum = 0.0;
     for ((s, m), st) in p.samples.iter().zip(&p.mags).zip(&p.statuses) {
         // the calibration taken as being refined, as while it is learned
-        if let Some(t) = a.update(s, m.as_ref(), *st, true, dt) {
+        if let Some(t) = a.update(s, m.as_ref(), *st, dt) {
             sum += t.attitude.pitch_deg;
         }
     }

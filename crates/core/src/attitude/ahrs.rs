@@ -86,10 +86,6 @@ pub struct Input<'a> {
     /// the heading follows the magnetometer without gating: the calibration
     /// is still moving, and the filter must move with it.
     pub mag_trusted: bool,
-    /// Whether a calibration not yet trusted may still change under the
-    /// heading (one the data determine, being refined); `false` while the
-    /// calibration in use is a fixed stand-in (nothing fitted yet).
-    pub mag_moving: bool,
 }
 
 /// Time still before zero-rate updates start, s.
@@ -627,7 +623,6 @@ mod tests {
                 accel_g: &accel,
                 mag: Some(&mag),
                 mag_trusted: true,
-                mag_moving: false,
             });
         }
         let o = out.unwrap();

@@ -107,16 +107,13 @@ impl AttitudeEngine {
     }
 
     /// `mag` is the calibrated field; the filter uses it for heading only
-    /// while the calibrator reports no disturbance. `mag_moving`: the
-    /// calibration, not yet trusted, may still change (one fitted to the
-    /// data, being refined), not a fixed stand-in. `dt_s` is the sample
+    /// while the calibrator reports no disturbance. `dt_s` is the sample
     /// period from sample times (or the configured rate).
     pub fn update(
         &mut self,
         s: &Sample,
         mag: Option<&Vector3<f64>>,
         status: MagStatus,
-        mag_moving: bool,
         dt_s: f64,
     ) -> Option<Solved> {
         let accel = s.accel_g.as_ref()?;
@@ -129,7 +126,6 @@ impl AttitudeEngine {
                     accel_g: accel,
                     mag: usable,
                     mag_trusted: status == MagStatus::Normal,
-                    mag_moving,
                 };
                 let a = match self.cfg.mode {
                     Mode::Vqf => {

@@ -171,9 +171,6 @@ impl ParkedBias {
     }
 }
 
-/// VQF's magnetometer time constant while the calibration is not trusted, s.
-const CALIBRATING_TAU_MAG_S: f64 = 3.0;
-
 /// Time constant of the mean square heading disagreement, s.
 const DISAGREEMENT_TAU_S: f64 = 1.0;
 
@@ -496,18 +493,6 @@ impl VqfAhrs {
             } else if !self.was_trusted && self.had_mag {
                 self.align = Some(Align::default());
             }
-            // a calibration still being learned changes under the heading:
-            // follow it closely until it is trusted, then smooth (a fixed
-            // stand-in changes nothing: smoothed as a trusted one)
-            let tau = if inp.mag_trusted || !inp.mag_moving {
-                self.cfg.tau_mag_s
-            } else {
-                self.cfg.tau_mag_s.min(CALIBRATING_TAU_MAG_S)
-            };
-            // its gain is a function of tau alone: made again only when it changes
-            if v.f.params().tau_mag != tau {
-                v.f.set_tau_mag(tau);
-            }
             match self.align.as_mut() {
                 // the filter rides the gyro, turned towards the field
                 Some(a) => {
@@ -589,7 +574,6 @@ mod tests {
                 accel_g: &accel,
                 mag: Some(&mag),
                 mag_trusted: true,
-                mag_moving: false,
             });
         }
         let o = out.unwrap();
@@ -623,7 +607,6 @@ mod tests {
                 accel_g: &accel,
                 mag: Some(m),
                 mag_trusted: true,
-                mag_moving: false,
             });
         };
         for _ in 0..1000 {
@@ -663,7 +646,6 @@ mod tests {
                     accel_g: &accel,
                     mag: m,
                     mag_trusted: false,
-                    mag_moving: true,
                 })
             };
             for _ in 0..1000 {
@@ -722,7 +704,6 @@ mod tests {
             accel_g: &f,
             mag: Some(&m),
             mag_trusted: true,
-            mag_moving: false,
         };
         for _ in 0..100 {
             a.update(&inp);

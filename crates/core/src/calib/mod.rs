@@ -536,13 +536,6 @@ impl Calibrator {
         self.determined
     }
 
-    /// Whether the calibration served is a fit that may still change
-    /// under the heading as it is refined: determined, and not the
-    /// confirmed stand-in (which stays as it is until a fit replaces it).
-    pub fn calibration_moving(&self) -> bool {
-        self.determined && !self.confirmed_stand_in
-    }
-
     /// Whether a disturbance flagged now is judged against a field the
     /// calibrator vouches for (its fit is trusted, or the calibration was
     /// given or restored); before that the fit itself may be what is off.

@@ -560,8 +560,8 @@ fn an_already_calibrated_module_is_served_uncorrected_and_trusted() {
     assert_eq!(cal.h0, Vector3::zeros());
     assert!((cal.m - Matrix3::identity()).norm() < 0.01, "{cal:?}");
     assert!(c.determined());
-    // nothing changes under the heading
-    assert!(!c.calibration_moving());
+    // the stand-in is kept: nothing changes under the heading
+    assert!(c.confirmed_stand_in);
     assert_eq!(c.status(), MagStatus::Normal, "{:?}", c.quality());
     assert!(!c.replaced_poor_stand_in());
 }
@@ -573,6 +573,6 @@ fn a_small_hard_iron_is_still_fitted_and_not_left_uncorrected() {
     let c = tumble_with_up(&h0);
     let cal = c.current().unwrap();
     assert!((cal.h0 - h0).norm() < 2.0, "{cal:?}");
-    assert!(c.calibration_moving());
+    assert!(!c.confirmed_stand_in);
     assert_eq!(c.status(), MagStatus::Normal, "{:?}", c.quality());
 }
