@@ -61,6 +61,22 @@ fn cargo_deb_packs_binary_unit_rule_config_and_docs() {
     ] {
         assert!(paths.contains(&want), "{want} not in the package:\n{list}");
     }
+    // the README's links into docs/ (notes and charts) resolve beside it
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let linked: Vec<&str> = readme
+        .split("](docs/")
+        .skip(1)
+        .filter_map(|rest| rest.split([')', '#']).next())
+        .collect();
+    assert!(linked.len() >= 4, "the README links its notes and charts");
+    for file in linked {
+        let want = format!("usr/share/doc/headingd/docs/{file}");
+        assert!(
+            paths.contains(&want.as_str()),
+            "{want} not in the package:\n{list}"
+        );
+    }
     // man pages (cargo-deb may gzip them): the command's and each subcommand's
     for page in ["headingd.1", "headingd-run.1", "headingd-align.1"] {
         let at = format!("usr/share/man/man1/{page}");
