@@ -108,7 +108,6 @@ pub fn attitude(p: &Prepared) -> f64 {
     let dt = 1.0 / p.core.rate_hz;
     let mut sum = 0.0;
     for ((s, m), st) in p.samples.iter().zip(&p.mags).zip(&p.statuses) {
-        // the calibration taken as being refined, as while it is learned
         if let Some(t) = a.update(s, m.as_ref(), *st, dt) {
             sum += t.attitude.pitch_deg;
         }
