@@ -133,7 +133,10 @@ pub struct Ahrs {
 const CAR_MAX_TILT_COS: f64 = 0.866;
 
 /// A disagreement with the magnetometer lasting this long resets heading, s.
-const HEADING_RESET_S: f64 = 2.0;
+/// A real field strays from the gyro-carried heading by several degrees for
+/// seconds at a time (tilt in motion, iron nearby): only a longer one says
+/// the filter is wrong.
+const HEADING_RESET_S: f64 = 10.0;
 
 /// Weight of a new innovation in the adaptive noise estimates (about 2 s
 /// at 50 Hz).
