@@ -113,7 +113,8 @@ pub fn heading_difference_deg(
 
 /// The probe readings (raw counts) with their "up" (normalised): the field
 /// `b` turned about "up" to eight headings, with "up" the current one and
-/// the current one tilted by 10° four ways. `None` for a degenerate "up".
+/// the current one tilted by 10° four ways. `None` for a degenerate "up"
+/// or a calibration that cannot be undone.
 fn probes(
     nominal: &Calibration,
     up: &Vector3<f64>,
@@ -126,7 +127,8 @@ fn probes(
         .try_normalize(1e-6)
         .unwrap_or_else(|| up.cross(&Vector3::y()).normalize());
     let fwd = up.cross(&side);
-    let m_inv = nominal.m.try_inverse();
+    // `Calibration::unapply` of each probe, the matrix inverted once
+    let m_inv = nominal.m.try_inverse()?;
     let tilts = [None, Some(side), Some(-side), Some(fwd), Some(-fwd)];
     let (tilt_sin, tilt_cos) = PROBE_TILT_RAD.sin_cos();
     // heading 0 is no turn (as `from_axis_angle` has it)
@@ -144,8 +146,6 @@ fn probes(
         // the probe's "up" as `heading_deg` normalises it
         let u_n = u.try_normalize(1e-9)?;
         let tilted = tilt * b;
-        // `Calibration::unapply` of each probe, the matrix inverted once
-        let Some(m_inv) = m_inv else { continue };
         for sc in &turns {
             let r = match sc {
                 Some((sin, cos)) => about(&u_axis, *sin, *cos),

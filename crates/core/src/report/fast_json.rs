@@ -586,13 +586,9 @@ impl Default for AttWriter {
 }
 
 /// Appends `a` as one JSON object (no newline), byte for byte what
-/// `serde_json::to_writer(out, a)` writes.
-pub fn write_att(a: &Att, out: &mut Vec<u8>) {
-    write_att_with(a, out, &mut AttWriter::default());
-}
-
-/// [`write_att`] through `w`, which a writer of many records keeps: a line
-/// of the same device as the last starts from the bytes it left.
+/// `serde_json::to_writer(out, a)` writes, through `w`, which a writer of
+/// many records keeps: a line of the same device as the last starts from
+/// the bytes it left (one record alone: `Record::write_json`).
 pub fn write_att_with(a: &Att, out: &mut Vec<u8>, w: &mut AttWriter) {
     // exhaustive on purpose: a field added to Att does not compile here
     // until it is written

@@ -369,7 +369,7 @@ fn att_lines_are_byte_for_byte_serde_jsons() {
             a.class = if i % 2 == 0 { "AT\"T" } else { "ATTX" };
         }
         let mut fast = Vec::new();
-        write_att(&a, &mut fast);
+        write_att_with(&a, &mut fast, &mut AttWriter::default());
         let slow = serde_json::to_vec(&a).unwrap();
         assert_eq!(
             String::from_utf8(fast).unwrap(),
