@@ -279,6 +279,7 @@ fn broad(
     cfg.attitude.mode = mode.map_or(cfg.attitude.mode, mode_of);
     let rows = broad::table::run_all(&trials, &cfg)?;
     print!("{}", broad::table::markdown(&rows));
+    print!("{}", broad::table::bias_markdown(&rows));
     println!();
     let status = broad::status::run_all(&trials, &cfg);
     print!("{}", broad::status::markdown(&status));

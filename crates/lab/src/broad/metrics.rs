@@ -46,6 +46,14 @@ pub fn heading_error_rad(d: &Quat) -> f64 {
     2.0 * (d[3] / d[0]).abs().atan()
 }
 
+/// Signed heading error of an error quaternion `d`, in radians: the
+/// estimate's heading minus the reference's, clockwise positive
+/// (`-2·atan(d_z / d_w)`, since `d_z > 0` turns the estimate anticlockwise
+/// about ENU's up).
+pub fn heading_error_signed_rad(d: &Quat) -> f64 {
+    -2.0 * (d[3] / d[0]).atan()
+}
+
 /// Inclination error of an error quaternion `d`, in radians: `2·acos(√(d_w² + d_z²))`.
 ///
 /// The square root is clamped to 1 against rounding.
@@ -60,6 +68,13 @@ pub struct TrialMetrics {
     pub heading_rmse_deg: f64,
     /// RMS inclination error in degrees over the evaluated samples (NaN if there are none).
     pub inclination_rmse_deg: f64,
+    /// Mean signed heading error in degrees (the estimate's heading minus
+    /// the reference's, clockwise positive): the part of the RMS that is a
+    /// constant offset (NaN if there are no samples).
+    pub heading_bias_deg: f64,
+    /// Standard deviation of the signed heading error about its mean, in
+    /// degrees: `heading_rmse_deg² = heading_bias_deg² + heading_spread_deg²`.
+    pub heading_spread_deg: f64,
     /// Samples with `movement = 1`.
     pub n_movement: usize,
     /// Samples with `movement = 1` and a reference: the samples that should count.
@@ -101,7 +116,7 @@ pub fn evaluate(est: &[Option<Quat>], ref_q: &[Option<Quat>], movement: &[bool])
         "estimate and movement lengths differ"
     );
     let (mut n_movement, mut n_movement_ref, mut n_evaluated) = (0usize, 0usize, 0usize);
-    let (mut sum_h, mut sum_i) = (0.0f64, 0.0f64);
+    let (mut sum_h, mut sum_i, mut sum_signed) = (0.0f64, 0.0f64, 0.0f64);
     for ((e, r), &m) in est.iter().zip(ref_q).zip(movement) {
         if !m {
             continue;
@@ -115,6 +130,7 @@ pub fn evaluate(est: &[Option<Quat>], ref_q: &[Option<Quat>], movement: &[bool])
         n_evaluated += 1;
         let d = error_quat(&q, r);
         sum_h += heading_error_rad(&d).powi(2);
+        sum_signed += heading_error_signed_rad(&d);
         sum_i += inclination_error_rad(&d).powi(2);
     }
     let rms = |s: f64| {
@@ -124,9 +140,21 @@ pub fn evaluate(est: &[Option<Quat>], ref_q: &[Option<Quat>], movement: &[bool])
             (s / n_evaluated as f64).sqrt().to_degrees()
         }
     };
+    let bias_rad = sum_signed / n_evaluated as f64;
+    let heading_rmse_deg = rms(sum_h);
+    // NaN without samples (`f64::max` would turn it into 0)
+    let spread_rad = if n_evaluated == 0 {
+        f64::NAN
+    } else {
+        (heading_rmse_deg.to_radians().powi(2) - bias_rad * bias_rad)
+            .max(0.0)
+            .sqrt()
+    };
     TrialMetrics {
-        heading_rmse_deg: rms(sum_h),
+        heading_rmse_deg,
         inclination_rmse_deg: rms(sum_i),
+        heading_bias_deg: bias_rad.to_degrees(),
+        heading_spread_deg: spread_rad.to_degrees(),
         n_movement,
         n_movement_ref,
         n_evaluated,
@@ -185,5 +213,23 @@ mod tests {
         assert!((m.missing_share() - 1.0 / 3.0).abs() < 1e-12);
         assert!((m.heading_rmse_deg - (100.0f64 / 2.0).sqrt()).abs() < 1e-9);
         assert!(m.inclination_rmse_deg.abs() < 1e-6);
+        // errors −10° and 0°: a bias of −5° with 5° either side of it
+        assert!((m.heading_bias_deg + 5.0).abs() < 1e-9);
+        assert!((m.heading_spread_deg - 5.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn signed_heading_is_clockwise_positive() {
+        let r = quat_normalize(&[0.9, 0.1, -0.3, 0.2]);
+        // turned 10° anticlockwise about ENU's up: its heading is 10° less
+        let q = quat_mul(&axis_angle([0.0, 0.0, 1.0], 10.0), &r);
+        let d = error_quat(&q, &r);
+        assert!((heading_error_signed_rad(&d).to_degrees() + 10.0).abs() < 1e-9);
+        let q = quat_mul(&axis_angle([0.0, 0.0, 1.0], -7.0), &r);
+        let d = error_quat(&q, &r);
+        assert!((heading_error_signed_rad(&d).to_degrees() - 7.0).abs() < 1e-9);
+        let m = evaluate(&[Some(q), Some(q)], &[Some(r), Some(r)], &[true, true]);
+        assert!((m.heading_bias_deg - 7.0).abs() < 1e-9);
+        assert!(m.heading_spread_deg < 1e-6);
     }
 }

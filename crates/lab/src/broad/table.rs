@@ -145,6 +145,60 @@ pub fn markdown(rows: &[Row]) -> String {
     s
 }
 
+/// The heading RMSE taken apart: per trial and start, the mean signed
+/// heading error (the estimate's heading minus the reference's, clockwise
+/// positive) and the spread about it, RMS² = bias² + spread². Then the
+/// means of |bias| and of the spread.
+pub fn bias_markdown(rows: &[Row]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| trial | cold bias° | cold spread° | warm bias° | warm spread° | given bias° | given spread° | VQF bias° | VQF spread° |"
+    );
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let signed = |x: f64| {
+        if x.is_finite() {
+            // no "-0.00"
+            let x = if x.abs() < 0.005 { 0.0 } else { x };
+            format!("{x:+.2}")
+        } else {
+            "—".into()
+        }
+    };
+    for r in rows {
+        let _ = write!(s, "| {} |", r.trial);
+        for m in &r.metrics {
+            let _ = write!(
+                s,
+                " {} | {} |",
+                signed(m.heading_bias_deg),
+                fmt(m.heading_spread_deg)
+            );
+        }
+        let _ = writeln!(s);
+    }
+    let n = rows.len().max(1) as f64;
+    let _ = write!(s, "| **mean** (of \\|bias\\|) |");
+    for k in 0..COLUMNS.len() {
+        let b = rows
+            .iter()
+            .map(|r| r.metrics[k].heading_bias_deg.abs())
+            .sum::<f64>()
+            / n;
+        let sp = rows
+            .iter()
+            .map(|r| r.metrics[k].heading_spread_deg)
+            .sum::<f64>()
+            / n;
+        let _ = write!(s, " **{}** | **{}** |", fmt(b), fmt(sp));
+    }
+    let _ = writeln!(
+        s,
+        "\n\nHeading error = bias (its mean over the movement phase) and spread (its SD about that mean); RMS² = bias² + spread².\n"
+    );
+    s
+}
+
 /// Grouped bars: heading RMSE per trial (top) and inclination RMSE
 /// (bottom), one bar per column, clipped at `clip` degrees.
 pub fn svg(rows: &[Row], clip: f64) -> String {
