@@ -62,6 +62,10 @@ pub enum What {
         /// The attitude mode, instead of the default configuration's.
         #[arg(long, value_parser = ["ahrs", "vqf", "tilt"])]
         mode: Option<String>,
+        /// Each block of this many rows becomes one (their mean), as a
+        /// module this many times slower would give them.
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+        decimate: u32,
     },
     /// Heading, pitch and roll of each attitude mode, driving and still.
     Attitude {
@@ -110,7 +114,12 @@ pub fn run(a: Args) -> Result<(), String> {
             eprintln!("bench throughput: {:.1} s", started.elapsed().as_secs_f64());
             Ok(())
         }
-        What::Broad { data, svg, mode } => broad(&data, svg.as_deref(), mode.as_deref()),
+        What::Broad {
+            data,
+            svg,
+            mode,
+            decimate,
+        } => broad(&data, svg.as_deref(), mode.as_deref(), decimate as usize),
         What::FusionInput {
             scenario,
             seed,
@@ -265,10 +274,15 @@ fn broad(
     dir: &std::path::Path,
     svg: Option<&std::path::Path>,
     mode: Option<&str>,
+    decimate: usize,
 ) -> Result<(), String> {
     use headingd_lab::broad;
     let started = std::time::Instant::now();
-    let trials = broad::load_dir(dir).map_err(|e| e.to_string())?;
+    let trials: Vec<_> = broad::load_dir(dir)
+        .map_err(|e| e.to_string())?
+        .iter()
+        .map(|t| t.decimated(decimate))
+        .collect();
     if trials.is_empty() {
         return Err(format!("{}: no *.csv.gz trials", dir.display()));
     }
@@ -277,6 +291,12 @@ fn broad(
         .map_err(|e| e.to_string())?
         .core;
     cfg.attitude.mode = mode.map_or(cfg.attitude.mode, mode_of);
+    if decimate > 1 {
+        println!(
+            "Every {decimate} rows averaged into one: {:.1} Hz.\n",
+            trials[0].rate_hz
+        );
+    }
     let rows = broad::table::run_all(&trials, &cfg)?;
     print!("{}", broad::table::markdown(&rows));
     print!("{}", broad::table::bias_markdown(&rows));

@@ -59,6 +59,37 @@ impl Trial {
     pub fn ts(&self) -> f64 {
         1.0 / self.rate_hz
     }
+
+    /// The trial as a module `k` times slower would have given it: each
+    /// block of `k` rows becomes one, the mean of its gyro, accelerometer
+    /// and magnetometer (a module's output filter over its period), with
+    /// the block's last time, reference and movement flag. A last, partial
+    /// block is dropped; `k` ≤ 1 returns the trial as it is.
+    pub fn decimated(&self, k: usize) -> Trial {
+        if k <= 1 {
+            return self.clone();
+        }
+        let ends: Vec<usize> = (k - 1..self.len()).step_by(k).collect();
+        let mean = |v: &[[f64; 3]], end: usize| {
+            let mut m = [0.0; 3];
+            for x in &v[end + 1 - k..=end] {
+                for (a, b) in m.iter_mut().zip(x) {
+                    *a += b / k as f64;
+                }
+            }
+            m
+        };
+        Trial {
+            name: self.name.clone(),
+            rate_hz: self.rate_hz / k as f64,
+            t_s: ends.iter().map(|&i| self.t_s[i]).collect(),
+            gyr_rad_s: ends.iter().map(|&i| mean(&self.gyr_rad_s, i)).collect(),
+            acc_m_s2: ends.iter().map(|&i| mean(&self.acc_m_s2, i)).collect(),
+            mag_ut: ends.iter().map(|&i| mean(&self.mag_ut, i)).collect(),
+            ref_q: ends.iter().map(|&i| self.ref_q[i]).collect(),
+            movement: ends.iter().map(|&i| self.movement[i]).collect(),
+        }
+    }
 }
 
 /// An error while loading a trial.
@@ -223,6 +254,28 @@ mod tests {
         assert_eq!(t.ref_q[0], Some([1.0, 0.0, 0.0, 0.0]));
         assert_eq!(t.ref_q[1], None);
         assert_eq!(t.movement, vec![false, true]);
+    }
+
+    #[test]
+    fn decimated_rows_are_block_means_at_the_block_end() {
+        let text = format!(
+            "{HEADER}\n0.0,1,0,0,0,0,9,2,0,0,1,0,0,0,0\n\
+             0.1,3,0,0,0,0,11,4,0,0,nan,nan,nan,nan,1\n\
+             0.2,5,0,0,0,0,9,6,0,0,1,0,0,0,1\n"
+        );
+        let t = parse_trial(text.as_bytes(), "x", Path::new("x")).unwrap();
+        let mut t = t;
+        t.rate_hz = 10.0;
+        let d = t.decimated(2);
+        assert_eq!(d.len(), 1);
+        assert_eq!(d.rate_hz, 5.0);
+        assert_eq!(d.t_s, vec![0.1]);
+        assert_eq!(d.gyr_rad_s[0], [2.0, 0.0, 0.0]);
+        assert_eq!(d.acc_m_s2[0], [0.0, 0.0, 10.0]);
+        assert_eq!(d.mag_ut[0], [3.0, 0.0, 0.0]);
+        assert_eq!(d.ref_q[0], None);
+        assert_eq!(d.movement, vec![true]);
+        assert_eq!(t.decimated(1), t);
     }
 
     #[test]
