@@ -291,6 +291,13 @@ fn broad(
         .map_err(|e| e.to_string())?
         .core;
     cfg.attitude.mode = mode.map_or(cfg.attitude.mode, mode_of);
+    if let Some(t) = trials.iter().find(|t| t.len() < 2) {
+        return Err(format!(
+            "--decimate {decimate} leaves {} with {} rows",
+            t.name,
+            t.len()
+        ));
+    }
     if decimate > 1 {
         println!(
             "Every {decimate} rows averaged into one: {:.1} Hz.\n",

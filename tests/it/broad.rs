@@ -97,3 +97,75 @@ fn a_cold_start_gives_a_heading_to_nearly_every_movement_sample() {
     assert!(m.missing_share() < 0.05, "{m:?}");
     assert!(m.inclination_rmse_deg < 0.9, "{m:?}");
 }
+
+#[test]
+fn a_module_three_times_slower_is_still_within_vqfs_figures() {
+    let Some(dir) = data_dir() else { return };
+    let cfg = defaults();
+    // 95.2 Hz: every three rows averaged into one, as `bench broad --decimate 3`
+    let first = trial(&dir, "01_undisturbed_slow_rotation_A").decimated(3);
+    assert!(
+        (first.rate_hz - 285.714 / 3.0).abs() < 0.01,
+        "{}",
+        first.rate_hz
+    );
+    let state = run_headingd(&first, &cfg, &Start::Cold)
+        .state
+        .and_then(|s| as_saved(&s))
+        .expect("trial 01 leaves a calibration state at 95 Hz");
+    let warm = Start::Warm(Box::new(state));
+    for name in [
+        "04_undisturbed_slow_rotation_with_breaks_A",
+        "15_undisturbed_fast_translation_A",
+        "26_disturbed_phone_vibration_A",
+    ] {
+        let t = trial(&dir, name).decimated(3);
+        let ours = metrics(&t, &run_headingd(&t, &cfg, &warm).quat);
+        let vqf = metrics(&t, &run_vqf(&t));
+        println!(
+            "{name} at {:.1} Hz: headingd {:.2}/{:.2}, VQF {:.2}/{:.2}",
+            t.rate_hz,
+            ours.heading_rmse_deg,
+            ours.inclination_rmse_deg,
+            vqf.heading_rmse_deg,
+            vqf.inclination_rmse_deg
+        );
+        // measured 04 1.04/0.91 against 0.74/0.89, 15 1.99/0.49 against
+        // 2.13/0.45, 26 1.60/0.50 against 1.86/0.57
+        assert!(ours.missing_share() < 0.01, "{name}: {ours:?}");
+        assert!(
+            ours.heading_rmse_deg < vqf.heading_rmse_deg + 1.5,
+            "{name}: {ours:?} vs {vqf:?}"
+        );
+        assert!(
+            ours.inclination_rmse_deg < vqf.inclination_rmse_deg + 0.2,
+            "{name}: {ours:?} vs {vqf:?}"
+        );
+    }
+}
+
+#[test]
+fn bench_broad_refuses_a_decimation_that_leaves_no_rows() {
+    let Some(dir) = data_dir() else { return };
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_headingd"))
+        .args(["bench", "broad", "--data"])
+        .arg(&dir)
+        .args(["--decimate", "1000000"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--decimate 1000000 leaves"), "{err}");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_headingd"))
+        .args(["bench", "broad", "--data"])
+        .arg(&dir)
+        .args(["--decimate", "0"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("--decimate"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
