@@ -278,11 +278,10 @@ fn broad(
 ) -> Result<(), String> {
     use headingd_lab::broad;
     let started = std::time::Instant::now();
-    let trials: Vec<_> = broad::load_dir(dir)
-        .map_err(|e| e.to_string())?
-        .iter()
-        .map(|t| t.decimated(decimate))
-        .collect();
+    let mut trials = broad::load_dir(dir).map_err(|e| e.to_string())?;
+    if decimate > 1 {
+        trials = trials.iter().map(|t| t.decimated(decimate)).collect();
+    }
     if trials.is_empty() {
         return Err(format!("{}: no *.csv.gz trials", dir.display()));
     }
