@@ -321,7 +321,7 @@ _headingd() {
             return 0
             ;;
         headingd__subcmd__bench__subcmd__broad)
-            opts="-h --data --svg --mode --help"
+            opts="-h --data --svg --mode --decimate --help"
             if [[ ${cur} == -* || ${COMP_CWORD} -eq 3 ]] ; then
                 COMPREPLY=( $(compgen -W "${opts}" -- "${cur}") )
                 return 0
@@ -337,6 +337,10 @@ _headingd() {
                     ;;
                 --mode)
                     COMPREPLY=($(compgen -W "ahrs vqf tilt" -- "${cur}"))
+                    return 0
+                    ;;
+                --decimate)
+                    COMPREPLY=($(compgen -f "${cur}"))
                     return 0
                     ;;
                 *)

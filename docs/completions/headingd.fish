@@ -134,6 +134,7 @@ complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from broad" -l mode -d 'The attitude mode, instead of the default configuration\'s' -r -f -a "ahrs\t''
 vqf\t''
 tilt\t''"
+complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from broad" -l decimate -d 'Each block of this many rows becomes one (their mean), as a module this many times slower would give them' -r
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from broad" -s h -l help -d 'Print help'
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from attitude" -l seeds -d 'Noise seeds per scenario' -r
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from attitude" -l svg -d 'Write the drive\'s (seed 1) heading-error-vs-time chart here' -r -F
