@@ -37,48 +37,60 @@ fn metrics(t: &Trial, q: &[Option<[f64; 4]>]) -> TrialMetrics {
     evaluate(q, &t.ref_q, &t.movement)
 }
 
-#[test]
-fn the_default_warm_start_is_within_vqfs_figures_on_rotation_translation_and_vibration() {
-    let Some(dir) = data_dir() else { return };
+/// Runs `names` (every `decimate` rows averaged into one) from the state
+/// trial 01 left at the same rate, checks each against VQF's figures with
+/// the target's margins, and returns headingd's (heading, inclination) RMSE.
+fn warm_within_vqf(dir: &std::path::Path, decimate: usize, names: &[&str]) -> Vec<(f64, f64)> {
     let cfg = defaults();
-    let first = trial(&dir, "01_undisturbed_slow_rotation_A");
+    let first = trial(dir, "01_undisturbed_slow_rotation_A").decimated(decimate);
     let state = run_headingd(&first, &cfg, &Start::Cold)
         .state
         .and_then(|s| as_saved(&s))
         .expect("trial 01 leaves a calibration state");
     let warm = Start::Warm(Box::new(state));
-    let names = [
-        "04_undisturbed_slow_rotation_with_breaks_A",
-        "15_undisturbed_fast_translation_A",
-        "26_disturbed_phone_vibration_A",
-    ];
-    let (mut sum_h, mut sum_i) = (0.0, 0.0);
-    for name in names {
-        let t = trial(&dir, name);
-        let ours = metrics(&t, &run_headingd(&t, &cfg, &warm).quat);
-        let vqf = metrics(&t, &run_vqf(&t));
-        println!(
-            "{name}: headingd {:.2}/{:.2}, VQF {:.2}/{:.2}",
-            ours.heading_rmse_deg,
-            ours.inclination_rmse_deg,
-            vqf.heading_rmse_deg,
-            vqf.inclination_rmse_deg
-        );
-        // every movement sample has a heading from a restored calibration
-        assert!(ours.missing_share() < 0.01, "{name}: {ours:?}");
-        // no trial worse than VQF's by more than the target's 2° (with margin)
-        assert!(
-            ours.heading_rmse_deg < vqf.heading_rmse_deg + 1.5,
-            "{name}: {ours:?} vs {vqf:?}"
-        );
-        assert!(
-            ours.inclination_rmse_deg < vqf.inclination_rmse_deg + 0.2,
-            "{name}: {ours:?} vs {vqf:?}"
-        );
-        sum_h += ours.heading_rmse_deg;
-        sum_i += ours.inclination_rmse_deg;
-    }
-    let n = names.len() as f64;
+    names
+        .iter()
+        .map(|name| {
+            let t = trial(dir, name).decimated(decimate);
+            let ours = metrics(&t, &run_headingd(&t, &cfg, &warm).quat);
+            let vqf = metrics(&t, &run_vqf(&t));
+            println!(
+                "{name} at {:.1} Hz: headingd {:.2}/{:.2}, VQF {:.2}/{:.2}",
+                t.rate_hz,
+                ours.heading_rmse_deg,
+                ours.inclination_rmse_deg,
+                vqf.heading_rmse_deg,
+                vqf.inclination_rmse_deg
+            );
+            // every movement sample has a heading from a restored calibration
+            assert!(ours.missing_share() < 0.01, "{name}: {ours:?}");
+            // no trial worse than VQF's by more than the target's 2° (with margin)
+            assert!(
+                ours.heading_rmse_deg < vqf.heading_rmse_deg + 1.5,
+                "{name}: {ours:?} vs {vqf:?}"
+            );
+            assert!(
+                ours.inclination_rmse_deg < vqf.inclination_rmse_deg + 0.2,
+                "{name}: {ours:?} vs {vqf:?}"
+            );
+            (ours.heading_rmse_deg, ours.inclination_rmse_deg)
+        })
+        .collect()
+}
+
+const ROTATION_TRANSLATION_VIBRATION: [&str; 3] = [
+    "04_undisturbed_slow_rotation_with_breaks_A",
+    "15_undisturbed_fast_translation_A",
+    "26_disturbed_phone_vibration_A",
+];
+
+#[test]
+fn the_default_warm_start_is_within_vqfs_figures_on_rotation_translation_and_vibration() {
+    let Some(dir) = data_dir() else { return };
+    let rows = warm_within_vqf(&dir, 1, &ROTATION_TRANSLATION_VIBRATION);
+    let n = rows.len() as f64;
+    let sum_h: f64 = rows.iter().map(|r| r.0).sum();
+    let sum_i: f64 = rows.iter().map(|r| r.1).sum();
     // measured 1.31° / 0.61°; the target on all 15 trials is 2.5° / 0.75°
     assert!(
         sum_h / n < 2.0 && sum_i / n < 0.75,
@@ -101,47 +113,12 @@ fn a_cold_start_gives_a_heading_to_nearly_every_movement_sample() {
 #[test]
 fn a_module_three_times_slower_is_still_within_vqfs_figures() {
     let Some(dir) = data_dir() else { return };
-    let cfg = defaults();
-    // 95.2 Hz: every three rows averaged into one, as `bench broad --decimate 3`
-    let first = trial(&dir, "01_undisturbed_slow_rotation_A").decimated(3);
-    assert!(
-        (first.rate_hz - 285.714 / 3.0).abs() < 0.01,
-        "{}",
-        first.rate_hz
-    );
-    let state = run_headingd(&first, &cfg, &Start::Cold)
-        .state
-        .and_then(|s| as_saved(&s))
-        .expect("trial 01 leaves a calibration state at 95 Hz");
-    let warm = Start::Warm(Box::new(state));
-    for name in [
-        "04_undisturbed_slow_rotation_with_breaks_A",
-        "15_undisturbed_fast_translation_A",
-        "26_disturbed_phone_vibration_A",
-    ] {
-        let t = trial(&dir, name).decimated(3);
-        let ours = metrics(&t, &run_headingd(&t, &cfg, &warm).quat);
-        let vqf = metrics(&t, &run_vqf(&t));
-        println!(
-            "{name} at {:.1} Hz: headingd {:.2}/{:.2}, VQF {:.2}/{:.2}",
-            t.rate_hz,
-            ours.heading_rmse_deg,
-            ours.inclination_rmse_deg,
-            vqf.heading_rmse_deg,
-            vqf.inclination_rmse_deg
-        );
-        // measured 04 1.04/0.91 against 0.74/0.89, 15 1.99/0.49 against
-        // 2.13/0.45, 26 1.60/0.50 against 1.86/0.57
-        assert!(ours.missing_share() < 0.01, "{name}: {ours:?}");
-        assert!(
-            ours.heading_rmse_deg < vqf.heading_rmse_deg + 1.5,
-            "{name}: {ours:?} vs {vqf:?}"
-        );
-        assert!(
-            ours.inclination_rmse_deg < vqf.inclination_rmse_deg + 0.2,
-            "{name}: {ours:?} vs {vqf:?}"
-        );
-    }
+    // 95.2 Hz: every three rows averaged into one, as `bench broad --decimate 3`;
+    // measured 04 1.04/0.91 against 0.74/0.89, 15 1.99/0.49 against
+    // 2.13/0.45, 26 1.60/0.50 against 1.86/0.57
+    let t = trial(&dir, "04_undisturbed_slow_rotation_with_breaks_A").decimated(3);
+    assert!((t.rate_hz - 285.714 / 3.0).abs() < 0.01, "{}", t.rate_hz);
+    warm_within_vqf(&dir, 3, &ROTATION_TRANSLATION_VIBRATION);
 }
 
 #[test]
