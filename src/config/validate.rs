@@ -227,6 +227,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
                 max_change_deg: m.max_change_deg,
                 stability_window_s: m.stability_window_s,
                 relearn_keep_s: m.relearn_keep_s,
+                serve_fits: true,
             },
             declination_deg: h.declination_deg.unwrap_or(0.0),
             rate_hz: d.rate_hz,

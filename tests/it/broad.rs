@@ -146,3 +146,24 @@ fn bench_broad_refuses_a_decimation_that_leaves_no_rows() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+#[test]
+fn no_correction_is_the_cold_start_where_no_fit_is_served() {
+    let Some(dir) = data_dir() else { return };
+    let cfg = defaults();
+    // trial 12 hardly turns: from a cold start no fit is served, so
+    // `bench broad`'s "none" column is the cold start itself
+    let t = trial(&dir, "12_undisturbed_slow_translation_C");
+    let cold = run_headingd(&t, &cfg, &Start::Cold).quat;
+    assert_eq!(cold, run_headingd(&t, &cfg, &Start::Uncorrected).quat);
+    // trial 08 turns fast every way: the fits change the heading (measured
+    // 1.53° cold, 2.93° with no correction)
+    let t = trial(&dir, "08_undisturbed_fast_rotation_with_breaks_A");
+    let cold = metrics(&t, &run_headingd(&t, &cfg, &Start::Cold).quat);
+    let none = metrics(&t, &run_headingd(&t, &cfg, &Start::Uncorrected).quat);
+    assert!(none.missing_share() < 0.02, "{none:?}");
+    assert!(
+        none.heading_rmse_deg > cold.heading_rmse_deg + 0.5,
+        "{none:?} vs {cold:?}"
+    );
+}

@@ -74,6 +74,11 @@ pub struct CalibratorConfig {
     /// field fits it again), and `mag_st` says the field is disturbed.
     /// 0 accepts a re-learnt calibration at once.
     pub relearn_keep_s: f64,
+    /// `als`: serve the fits the data determine, learned and re-learnt.
+    /// `false` keeps the uncorrected stand-in throughout, the calibrator
+    /// judging and flagging as before: what no correction at all would
+    /// give, for comparison (not a configuration key).
+    pub serve_fits: bool,
 }
 
 impl Default for CalibratorConfig {
@@ -95,6 +100,7 @@ impl Default for CalibratorConfig {
             max_change_deg: 0.25,
             stability_window_s: 10.0,
             relearn_keep_s: 300.0,
+            serve_fits: true,
         }
     }
 }

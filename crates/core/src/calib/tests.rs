@@ -536,8 +536,13 @@ fn a_magnet_brought_to_a_still_module_is_flagged_before_any_fit() {
 /// A tumble of a module whose raw field is `h0` off an already calibrated
 /// one, its accelerometer turned with it (a field dipping 60°).
 fn tumble_with_up(h0: &Vector3<f64>) -> Calibrator {
+    tumble_with_up_serving(h0, true)
+}
+
+fn tumble_with_up_serving(h0: &Vector3<f64>, serve_fits: bool) -> Calibrator {
     let mut c = Calibrator::new(CalibratorConfig {
         noise_counts: Some(1.0),
+        serve_fits,
         ..cfg(EstimatorKind::Als, 500.0)
     });
     let dip = 60f64.to_radians();
@@ -575,4 +580,20 @@ fn a_small_hard_iron_is_still_fitted_and_not_left_uncorrected() {
     assert!((cal.h0 - h0).norm() < 2.0, "{cal:?}");
     assert!(!c.confirmed_stand_in);
     assert_eq!(c.status(), MagStatus::Normal, "{:?}", c.quality());
+}
+
+#[test]
+fn a_calibrator_told_not_to_serve_fits_keeps_no_correction() {
+    // the same 4 % hard iron: learned and judged, never served
+    let h0 = Vector3::new(12.0, -14.0, 8.0);
+    let c = tumble_with_up_serving(&h0, false);
+    let cal = c.current().unwrap();
+    assert_eq!(cal.h0, Vector3::zeros());
+    assert!(
+        (cal.m - Matrix3::identity() * cal.m[(0, 0)]).norm() < 1e-12,
+        "{cal:?}"
+    );
+    assert!(!c.determined());
+    assert_eq!(c.status(), MagStatus::Calibrating);
+    assert!(c.counters().learned > 100, "{:?}", c.counters());
 }

@@ -44,7 +44,8 @@ impl Calibrator {
                 let prior = StagedAls::prior_of(self.current.as_ref(), scale, field);
                 match a.solve(&var, scale, field, &prior, &self.up, raw) {
                     Some(s)
-                        if determined_fit(&s, self.cfg.n_bound_deg)
+                        if self.cfg.serve_fits
+                            && determined_fit(&s, self.cfg.n_bound_deg)
                             && (self.determined
                                 || predicts_better(a.predictors.rms(s.stage), spread))
                             && (offset_within_field(&s.calibration, field)
@@ -196,6 +197,9 @@ impl Calibrator {
         let (Engine::Als(_), Some(ch)) = (&self.engine, &mut self.challenger) else {
             return;
         };
+        if !self.cfg.serve_fits {
+            return;
+        }
         let scale = self.scale.unwrap_or(1.0);
         let field = self.cfg.field_strength;
         let Some(s) = ch.verdict(var, scale, field, self.cfg.n_bound_deg, &self.up, raw, time)

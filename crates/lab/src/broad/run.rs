@@ -30,6 +30,9 @@ pub enum Start {
     /// The dataset's calibration (the magnetometer is already calibrated),
     /// scaled to the configured field strength and never re-learned.
     Given { field_ut: f64 },
+    /// No correction at all: a cold start whose calibrator never serves a
+    /// fit (its disturbance test and status work as in `Cold`).
+    Uncorrected,
 }
 
 /// What one run produced.
@@ -60,9 +63,12 @@ pub fn run_headingd(trial: &Trial, cfg: &CoreConfig, start: &Start) -> Run {
     let mut cfg = cfg.clone();
     cfg.rate_hz = trial.rate_hz;
     let field = cfg.calibrator.field_strength;
+    if matches!(start, Start::Uncorrected) {
+        cfg.calibrator.serve_fits = false;
+    }
     let mut p = Pipeline::new(cfg);
     match start {
-        Start::Cold => {}
+        Start::Cold | Start::Uncorrected => {}
         Start::Warm(st) => {
             // a refused state would show as a cold start in the figures
             let _ = p.restore_calibration(st);

@@ -8,18 +8,22 @@ use headingd_core::pipeline::CoreConfig;
 use std::fmt::Write;
 
 /// The columns, in order.
-pub const COLUMNS: [&str; 4] = ["cold", "warm", "given", "VQF"];
+pub const COLUMNS: [&str; 5] = ["cold", "warm", "given", "none", "VQF"];
+
+/// Index of VQF's column in [`COLUMNS`].
+pub const VQF: usize = 4;
 
 /// One trial's figures, one entry per column of [`COLUMNS`].
 #[derive(Clone, Debug)]
 pub struct Row {
     pub trial: String,
-    pub metrics: [TrialMetrics; 4],
+    pub metrics: [TrialMetrics; 5],
 }
 
 /// Runs every trial. The warm start is the state trial `trials[0]` left
 /// from a cold start; `given` scales the dataset's field by its magnitude
-/// at rest before the first trial's movement.
+/// at rest before the first trial's movement; `none` is a cold start that
+/// never serves a fit (no correction at all, judged as a cold start is).
 pub fn run_all(trials: &[Trial], cfg: &CoreConfig) -> Result<Vec<Row>, String> {
     let first = trials.first().ok_or("no trials")?;
     let state = run_headingd(first, cfg, &Start::Cold)
@@ -31,15 +35,16 @@ pub fn run_all(trials: &[Trial], cfg: &CoreConfig) -> Result<Vec<Row>, String> {
         Start::Cold,
         Start::Warm(Box::new(state)),
         Start::Given { field_ut },
+        Start::Uncorrected,
     ];
     Ok(trials
         .iter()
         .map(|t| {
             let m = |q: &[Option<[f64; 4]>]| evaluate(q, &t.ref_q, &t.movement);
-            let [a, b, c] = starts.each_ref().map(|s| m(&run_headingd(t, cfg, s).quat));
+            let [a, b, c, d] = starts.each_ref().map(|s| m(&run_headingd(t, cfg, s).quat));
             Row {
                 trial: t.name.clone(),
-                metrics: [a, b, c, m(&run_vqf(t))],
+                metrics: [a, b, c, d, m(&run_vqf(t))],
             }
         })
         .collect())
@@ -78,7 +83,7 @@ pub fn no_heading_share(rows: &[Row], k: usize) -> f64 {
 /// Largest (heading, inclination) excess of column `k` over VQF's on any trial.
 pub fn worst_vs_vqf(rows: &[Row], k: usize) -> (f64, f64) {
     rows.iter().fold((f64::MIN, f64::MIN), |(h, i), r| {
-        let (a, v) = (&r.metrics[k], &r.metrics[3]);
+        let (a, v) = (&r.metrics[k], &r.metrics[VQF]);
         (
             h.max(a.heading_rmse_deg - v.heading_rmse_deg),
             i.max(a.inclination_rmse_deg - v.inclination_rmse_deg),
@@ -100,15 +105,18 @@ pub fn markdown(rows: &[Row]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "| trial | cold head° | cold incl° | cold no hdg | warm head° | warm incl° | warm no hdg | given head° | given incl° | VQF head° | VQF incl° |"
+        "| trial | cold head° | cold incl° | cold no hdg | warm head° | warm incl° | warm no hdg | given head° | given incl° | none head° | VQF head° | VQF incl° |"
     );
-    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let _ = writeln!(
+        s,
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+    );
     let pct = |x: f64| format!("{:.1} %", 100.0 * x);
     for r in rows {
-        let [c, w, g, v] = &r.metrics;
+        let [c, w, g, u, v] = &r.metrics;
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             r.trial,
             fmt(c.heading_rmse_deg),
             fmt(c.inclination_rmse_deg),
@@ -118,14 +126,15 @@ pub fn markdown(rows: &[Row]) -> String {
             pct(w.missing_share()),
             fmt(g.heading_rmse_deg),
             fmt(g.inclination_rmse_deg),
+            fmt(u.heading_rmse_deg),
             fmt(v.heading_rmse_deg),
             fmt(v.inclination_rmse_deg),
         );
     }
-    let m: Vec<(f64, f64)> = (0..4).map(|k| means(rows, k)).collect();
+    let m: Vec<(f64, f64)> = (0..COLUMNS.len()).map(|k| means(rows, k)).collect();
     let _ = writeln!(
         s,
-        "| **mean** | **{}** | **{}** | {} | **{}** | **{}** | {} | **{}** | **{}** | **{}** | **{}** |",
+        "| **mean** | **{}** | **{}** | {} | **{}** | **{}** | {} | **{}** | **{}** | **{}** | **{}** | **{}** |",
         fmt(m[0].0),
         fmt(m[0].1),
         pct(no_heading_share(rows, 0)),
@@ -135,14 +144,43 @@ pub fn markdown(rows: &[Row]) -> String {
         fmt(m[2].0),
         fmt(m[2].1),
         fmt(m[3].0),
-        fmt(m[3].1),
+        fmt(m[VQF].0),
+        fmt(m[VQF].1),
     );
     let (wh, wi) = worst_vs_vqf(rows, 1);
     let _ = writeln!(
         s,
-        "\nRMS over the movement phase (BROAD's metrics). Warm start: worst trial vs VQF {wh:+.2}° heading, {wi:+.2}° inclination.\n"
+        "\nRMS over the movement phase (BROAD's metrics). Warm start: worst trial vs VQF {wh:+.2}° heading, {wi:+.2}° inclination."
+    );
+    let list = |than: usize| {
+        let w = worse_than(rows, 0, than);
+        if w.is_empty() {
+            "none".to_string()
+        } else {
+            w.iter()
+                .map(|(t, d)| format!("{} {d:+.2}°", t.get(..2).unwrap_or(t)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        }
+    };
+    let _ = writeln!(
+        s,
+        "Cold start's heading worse than given on: {}; worse than none (no correction at all) on: {}.\n",
+        list(2),
+        list(3)
     );
     s
+}
+
+/// The trials where column `k`'s heading RMSE is above column `than`'s,
+/// with the excess (degrees), in order.
+pub fn worse_than(rows: &[Row], k: usize, than: usize) -> Vec<(String, f64)> {
+    rows.iter()
+        .filter_map(|r| {
+            let d = r.metrics[k].heading_rmse_deg - r.metrics[than].heading_rmse_deg;
+            (d > 0.0).then(|| (r.trial.clone(), d))
+        })
+        .collect()
 }
 
 /// The heading RMSE taken apart: per trial and start, the mean signed
@@ -153,9 +191,9 @@ pub fn bias_markdown(rows: &[Row]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "| trial | cold bias° | cold spread° | warm bias° | warm spread° | given bias° | given spread° | VQF bias° | VQF spread° |"
+        "| trial | cold bias° | cold spread° | warm bias° | warm spread° | given bias° | given spread° | none bias° | none spread° | VQF bias° | VQF spread° |"
     );
-    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let signed = |x: f64| {
         if x.is_finite() {
             // no "-0.00"
@@ -202,11 +240,11 @@ pub fn bias_markdown(rows: &[Row]) -> String {
 /// Grouped bars: heading RMSE per trial (top) and inclination RMSE
 /// (bottom), one bar per column, clipped at `clip` degrees.
 pub fn svg(rows: &[Row], clip: f64) -> String {
-    let colours = ["#d62728", "#1f77b4", "#2ca02c", "#7f7f7f"];
+    let colours = ["#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#7f7f7f"];
     let (w, panel, left, top) = (960.0, 220.0, 50.0, 40.0);
     let h = top + 2.0 * panel + 80.0;
     let slot = (w - left - 20.0) / rows.len().max(1) as f64;
-    let bar = slot / 5.0;
+    let bar = slot / (COLUMNS.len() + 1) as f64;
     let mut s = String::new();
     let _ = writeln!(
         s,
