@@ -38,14 +38,16 @@ impl Calibrator {
             .map(|v| v / (scale * scale));
         let spread = self.spread();
         if let Engine::Als(a) = &mut self.engine {
-            if self.counters.learned != self.learned_at_tick && self.coverage.points() >= MIN_POINTS
+            // told not to serve fits, there is nothing to solve for
+            if self.cfg.serve_fits
+                && self.counters.learned != self.learned_at_tick
+                && self.coverage.points() >= MIN_POINTS
             {
                 self.learned_at_tick = self.counters.learned;
                 let prior = StagedAls::prior_of(self.current.as_ref(), scale, field);
                 match a.solve(&var, scale, field, &prior, &self.up, raw) {
                     Some(s)
-                        if self.cfg.serve_fits
-                            && determined_fit(&s, self.cfg.n_bound_deg)
+                        if determined_fit(&s, self.cfg.n_bound_deg)
                             && (self.determined
                                 || predicts_better(a.predictors.rms(s.stage), spread))
                             && (offset_within_field(&s.calibration, field)

@@ -35,7 +35,7 @@ const PROBE_TILT_RAD: f64 = 10.0 * std::f64::consts::PI / 180.0;
 /// for a vehicle whose accelerometer reads `up` and whose field (body,
 /// output units) is `b`, by central differences. Infinity when a one-σ
 /// change of the parameters is no ellipsoid at all. The reference the
-/// tests hold [`heading_sigma_deg`] to.
+/// tests hold [`heading_sigma_of`] to.
 #[cfg(test)]
 pub fn heading_sigma_probed_deg(
     u: &U,
@@ -201,32 +201,13 @@ fn about(axis: &Unit<Vector3<f64>>, sin: f64, cos: f64) -> Rotation3<f64> {
     ))
 }
 
-/// The heading σ (degrees) that parameters `u` with covariance `cov` (9×9)
+/// The heading σ (degrees) that parameters with covariance `cov` (9×9)
 /// imply, for a vehicle whose accelerometer reads `up` and whose field
 /// (body, output units) is `b`, to first order: `σ² = J Σ Jᵀ` per probe.
-/// One eigen-decomposition of a 3×3 matrix. Infinity when `u` is no
-/// ellipsoid or the covariance is not finite. The solve calls
-/// [`heading_sigma_of`] with the ellipsoid it already took apart; the tests
-/// hold this form to the probes.
-#[cfg(test)]
-pub fn heading_sigma_deg(
-    u: &U,
-    cov: &DMatrix<f64>,
-    scale: f64,
-    field: f64,
-    up: &Vector3<f64>,
-    b: &Vector3<f64>,
-) -> f64 {
-    let q = quadric(u);
-    match q.centred() {
-        Ok(c) => heading_sigma_of(&q.a, &c, cov, scale, field, up, b),
-        Err(_) => f64::INFINITY,
-    }
-}
-
-/// The heading σ of parameters whose quadric, of quadratic part `a`, is
-/// the ellipsoid `c` (taken apart by a caller that needed it for the
-/// calibration too); see `heading_sigma_deg`, the same from the parameters.
+/// The parameters are given as their quadric's quadratic part `a` and its
+/// ellipsoid `c`, which the caller took apart for the calibration too. One
+/// eigen-decomposition of a 3×3 matrix. Infinity when the covariance is
+/// not finite.
 #[allow(clippy::too_many_arguments)]
 pub fn heading_sigma_of(
     a: &Matrix3<f64>,
@@ -297,6 +278,23 @@ pub fn heading_sigma_of(
 mod tests {
     use super::*;
     use crate::rng::Rng;
+
+    /// [`heading_sigma_of`] from the parameters `u` themselves; infinity
+    /// when `u` is no ellipsoid.
+    fn heading_sigma_deg(
+        u: &U,
+        cov: &DMatrix<f64>,
+        scale: f64,
+        field: f64,
+        up: &Vector3<f64>,
+        b: &Vector3<f64>,
+    ) -> f64 {
+        let q = quadric(u);
+        match q.centred() {
+            Ok(c) => heading_sigma_of(&q.a, &c, cov, scale, field, up, b),
+            Err(_) => f64::INFINITY,
+        }
+    }
 
     /// A fit's parameters and a covariance of size `sd` (normalised units),
     /// correlated at random.

@@ -50,20 +50,17 @@ pub fn run_all(trials: &[Trial], cfg: &CoreConfig) -> Result<Vec<Row>, String> {
         .collect())
 }
 
+/// Mean over the trials of `f` of column `k`'s metrics.
+fn mean_of(rows: &[Row], k: usize, f: impl Fn(&TrialMetrics) -> f64) -> f64 {
+    rows.iter().map(|r| f(&r.metrics[k])).sum::<f64>() / rows.len().max(1) as f64
+}
+
 /// Mean (heading, inclination) RMSE of column `k`, degrees.
 pub fn means(rows: &[Row], k: usize) -> (f64, f64) {
-    let n = rows.len().max(1) as f64;
-    let h = rows
-        .iter()
-        .map(|r| r.metrics[k].heading_rmse_deg)
-        .sum::<f64>()
-        / n;
-    let i = rows
-        .iter()
-        .map(|r| r.metrics[k].inclination_rmse_deg)
-        .sum::<f64>()
-        / n;
-    (h, i)
+    (
+        mean_of(rows, k, |m| m.heading_rmse_deg),
+        mean_of(rows, k, |m| m.inclination_rmse_deg),
+    )
 }
 
 /// Share of all movement samples (with a reference) without a heading, in
@@ -215,19 +212,10 @@ pub fn bias_markdown(rows: &[Row]) -> String {
         }
         let _ = writeln!(s);
     }
-    let n = rows.len().max(1) as f64;
     let _ = write!(s, "| **mean** (of \\|bias\\|) |");
     for k in 0..COLUMNS.len() {
-        let b = rows
-            .iter()
-            .map(|r| r.metrics[k].heading_bias_deg.abs())
-            .sum::<f64>()
-            / n;
-        let sp = rows
-            .iter()
-            .map(|r| r.metrics[k].heading_spread_deg)
-            .sum::<f64>()
-            / n;
+        let b = mean_of(rows, k, |m| m.heading_bias_deg.abs());
+        let sp = mean_of(rows, k, |m| m.heading_spread_deg);
         let _ = write!(s, " **{}** | **{}** |", fmt(b), fmt(sp));
     }
     let _ = writeln!(
