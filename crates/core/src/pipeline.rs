@@ -10,7 +10,7 @@
 //! stream gives the same records however fast it is fed.
 
 use crate::attitude::{AttitudeConfig, AttitudeEngine};
-use crate::calib::{Calibrator, CalibratorConfig, MagStatus};
+use crate::calib::{Calibration, Calibrator, CalibratorConfig, MagStatus};
 use crate::protocol::witmotion::Scales;
 use crate::protocol::{DecodeCounters, ModuleDecoder, ProtocolSetting};
 use crate::report::cal::CalMemo;
@@ -114,6 +114,8 @@ pub struct Pipeline {
     cal_memo: CalMemo,
     last_time: Option<Timestamp>,
     last_module_time: bool,
+    /// The calibration in use and the sample time it was first used at.
+    serving: Option<(Calibration, Timestamp)>,
     n_samples: u64,
     implausible: u64,
     /// The host clock's view of a stream without module time.
@@ -174,6 +176,7 @@ impl Pipeline {
             cal_memo: CalMemo::default(),
             last_time: None,
             last_module_time: false,
+            serving: None,
             n_samples: 0,
             implausible: 0,
             timebase: crate::timebase::Timebase::default(),
@@ -329,6 +332,7 @@ impl Pipeline {
             self.attitude
                 .anchor_heading(&|raw| Some(level.apply(&cal.apply(raw))));
         }
+        self.note_serving(s.time);
         let angles = self
             .attitude
             .update(s, mag.as_ref(), for_attitude, dt_s)
@@ -407,6 +411,18 @@ impl Pipeline {
             cal.heading_note = self.cfg.heading_note();
             out.push(Record::Cal(Box::new(cal)));
         }
+    }
+
+    /// Tells the attitude engine how long the calibration in use (as of
+    /// sample time `t`) has given the field the same directions.
+    fn note_serving(&mut self, t: Timestamp) {
+        let cur = self.calibrator.current().copied();
+        let same = matches!((&self.serving, &cur), (Some((a, _)), Some(b)) if a.same_directions(b));
+        if !same {
+            self.serving = cur.map(|c| (c, t));
+        }
+        let unchanged_s = self.serving.map_or(0.0, |(_, since)| t.secs_since(since));
+        self.attitude.calibration_unchanged_s(unchanged_s);
     }
 
     /// The time step to this sample: from the module's clock when both it

@@ -106,6 +106,13 @@ impl AttitudeEngine {
         }
     }
 
+    /// How long the fields given have been calibrated by the same
+    /// calibration, s (`vqf` moves its heading onto a newly trusted
+    /// calibration only if it has not been following it that long).
+    pub fn calibration_unchanged_s(&mut self, s: f64) {
+        self.vqf.calibration_unchanged_s(s);
+    }
+
     /// `mag` is the calibrated field; the filter uses it for heading only
     /// while the calibrator reports no disturbance. `dt_s` is the sample
     /// period from sample times (or the configured rate).

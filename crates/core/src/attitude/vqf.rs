@@ -114,6 +114,8 @@ pub struct VqfAhrs {
     /// Heading rate, °/s clockwise, of the last step.
     rate_dps: f64,
     was_trusted: bool,
+    /// How long the calibration of the fields given has been the same, s.
+    unchanged_s: f64,
     /// The filter's heading being moved onto a newly trusted calibration's.
     align: Option<Align>,
     /// Mean square of the field's heading less the filter's, deg², over
@@ -300,6 +302,7 @@ impl VqfAhrs {
             start_bias: None,
             rate_dps: 0.0,
             was_trusted: false,
+            unchanged_s: 0.0,
             align: None,
             disagree_sq: None,
             disagree_s: 0.0,
@@ -343,6 +346,14 @@ impl VqfAhrs {
                 v.f.set_bias_estimate([b.x, b.y, b.z], Some(RESTORED_BIAS_SIGMA));
             }
         }
+    }
+
+    /// How long the fields given have been calibrated by the same
+    /// calibration, s. One the filter has followed unchanged for its
+    /// time constant τ_mag is already what its heading shows: once
+    /// trusted, there is nothing to move the heading onto.
+    pub fn calibration_unchanged_s(&mut self, s: f64) {
+        self.unchanged_s = s;
     }
 
     /// Takes the heading afresh from the next fields (VQF's own start: the
@@ -490,7 +501,7 @@ impl VqfAhrs {
         if let Some(m) = inp.mag.filter(|m| m.iter().all(|x| x.is_finite())) {
             if !inp.mag_trusted {
                 self.align = None;
-            } else if !self.was_trusted && self.had_mag {
+            } else if !self.was_trusted && self.had_mag && self.unchanged_s < self.cfg.tau_mag_s {
                 self.align = Some(Align::default());
             }
             match self.align.as_mut() {
@@ -690,6 +701,42 @@ mod tests {
         assert_eq!(apart(&zero, &z), zero.angle(&z) > CREEP_ANGLE);
         let nan = Vector3::new(f64::NAN, 0.0, 1.0);
         assert_eq!(apart(&nan, &z), nan.angle(&z) > CREEP_ANGLE);
+    }
+
+    #[test]
+    fn a_calibration_followed_unchanged_for_tau_mag_is_trusted_without_an_alignment() {
+        let accel = Vector3::new(0.0, 0.0, 1.0);
+        let still = Vector3::zeros();
+        let north = Vector3::new(0.4, 0.0, -0.9);
+        let run = |unchanged_s: f64| {
+            let mut a = VqfAhrs::new(VqfConfig::default());
+            let mut step = |trusted: bool| {
+                a.update(&Input {
+                    dt_s: 0.01,
+                    gyro_dps: &still,
+                    accel_g: &accel,
+                    mag: Some(&north),
+                    mag_trusted: trusted,
+                });
+            };
+            for _ in 0..100 {
+                step(false);
+            }
+            a.calibration_unchanged_s(unchanged_s);
+            a.update(&Input {
+                dt_s: 0.01,
+                gyro_dps: &still,
+                accel_g: &accel,
+                mag: Some(&north),
+                mag_trusted: true,
+            });
+            a.align_left_deg()
+        };
+        // a calibration new to the filter: its heading is moved onto it
+        assert!(run(1.0).is_some());
+        // one it has followed for its time constant: nothing to move onto
+        let tau = VqfConfig::default().tau_mag_s;
+        assert_eq!(run(tau), None);
     }
 
     #[test]

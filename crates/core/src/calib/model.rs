@@ -54,8 +54,44 @@ impl Calibration {
         out
     }
 
+    /// Whether the two give every raw reading the same direction: the
+    /// same offset, and matrices one a positive multiple of the other
+    /// (they differ at most in the field's scale, which turns no heading).
+    pub fn same_directions(&self, other: &Calibration) -> bool {
+        if self.h0 != other.h0 {
+            return false;
+        }
+        let k = other.m.norm() / self.m.norm();
+        k.is_finite() && k > 0.0 && (other.m - self.m * k).norm() <= 1e-12 * other.m.norm()
+    }
+
     /// Whether every number is finite.
     pub fn is_finite(&self) -> bool {
         self.m.iter().chain(self.h0.iter()).all(|v| v.is_finite())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn calibrations_apart_only_in_scale_give_the_same_directions() {
+        let a = Calibration {
+            m: Matrix3::new(1.0, 0.1, 0.0, 0.1, 0.9, 0.0, 0.0, 0.0, 1.1),
+            h0: Vector3::new(3.0, -2.0, 1.0),
+        };
+        let scaled = Calibration { m: a.m * 1.07, ..a };
+        assert!(a.same_directions(&a) && a.same_directions(&scaled));
+        let mut sheared = scaled;
+        sheared.m[(0, 1)] += 0.01;
+        assert!(!a.same_directions(&sheared));
+        let moved = Calibration {
+            h0: a.h0 + Vector3::new(0.0, 0.0, 0.5),
+            ..a
+        };
+        assert!(!a.same_directions(&moved));
+        let flipped = Calibration { m: -a.m, ..a };
+        assert!(!a.same_directions(&flipped));
     }
 }
