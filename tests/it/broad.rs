@@ -167,3 +167,30 @@ fn no_correction_is_the_cold_start_where_no_fit_is_served() {
         "{none:?} vs {cold:?}"
     );
 }
+
+#[test]
+fn a_cold_start_keeps_no_correction_where_the_fits_agree_with_it() {
+    let Some(dir) = data_dir() else { return };
+    let cfg = defaults();
+    // the data are already calibrated: on the slow rotation and the
+    // stationary magnet a single fit's chance disagreement used to replace
+    // the uncorrected stand-in for good (measured before: 2.55° against
+    // 1.75° with no correction on 01, 3.04° against 2.07° on 30)
+    for name in [
+        "01_undisturbed_slow_rotation_A",
+        "30_disturbed_stationary_magnet_C",
+    ] {
+        let t = trial(&dir, name);
+        let cold = metrics(&t, &run_headingd(&t, &cfg, &Start::Cold).quat);
+        let none = metrics(&t, &run_headingd(&t, &cfg, &Start::Uncorrected).quat);
+        println!(
+            "{name}: cold {:.2}°, none {:.2}°",
+            cold.heading_rmse_deg, none.heading_rmse_deg
+        );
+        assert!(cold.missing_share() < 0.02, "{cold:?}");
+        assert!(
+            cold.heading_rmse_deg <= none.heading_rmse_deg + 0.15,
+            "{name}: {cold:?} vs {none:?}"
+        );
+    }
+}

@@ -32,6 +32,7 @@ pub mod relearn;
 mod rest;
 pub mod rls;
 mod rules;
+mod stand_in;
 pub mod state;
 mod status;
 mod tick;
@@ -108,6 +109,13 @@ pub struct Calibrator {
     /// the data determine neither predict clearly better nor turn the
     /// heading from by more than their own bound.
     confirmed_stand_in: bool,
+    /// The fit in use replaced the stand-in by turning the heading from it,
+    /// not by predicting the field clearly better: later fits are still
+    /// weighed against the stand-in ([`stand_in`]).
+    disputed: bool,
+    /// Solves in a row that contradicted the choice between the stand-in
+    /// and the fits ([`stand_in::PERSIST`]).
+    contradictions: u32,
     /// A calibration was given (configured or restored): the field it
     /// learned is known from the start, and the disturbance test runs.
     given: bool,
@@ -197,6 +205,8 @@ impl Calibrator {
             determined,
             replaced_poor_stand_in: false,
             confirmed_stand_in: false,
+            disputed: false,
+            contradictions: 0,
             given: determined,
             noise: NoiseEstimator::default(),
             detector: Detector::expecting(expected_dip),

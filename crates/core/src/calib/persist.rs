@@ -124,6 +124,8 @@ impl Calibrator {
         self.misfit = st.misfit;
         self.determined = current.is_some();
         self.confirmed_stand_in = false;
+        self.disputed = false;
+        self.contradictions = 0;
         self.given = current.is_some();
         self.trusted = st.trusted;
         self.coverage = Coverage::from_rows(&st.cells);

@@ -9,7 +9,7 @@ use super::rules::{
     determined_fit, judge_rls, offset_within_field, predicts_better, trusted_als, CLEARLY_BETTER,
     WIDE_COVERAGE,
 };
-use super::{coverage, home, uncertainty, Calibrator, Engine, MIN_POINTS};
+use super::{coverage, home, Calibrator, Engine, MIN_POINTS};
 use crate::time::Timestamp;
 use nalgebra::Vector3;
 
@@ -60,46 +60,7 @@ impl Calibrator {
                             (spread, a.predictors.rms(s.stage)),
                             (Some(st), Some(f)) if st >= CLEARLY_BETTER * f
                         );
-                        // the stand-in is in use (nothing determined yet, or
-                        // it was confirmed): measured by the misfit
-                        let stand_in = (!self.determined || self.confirmed_stand_in)
-                            .then(|| self.prior_or_uncorrected(scale))
-                            .filter(|_| self.cfg.prior.is_none() && !clearly_better);
-                        let within = stand_in.map(|c| {
-                            let b = s.calibration.apply(raw);
-                            let d = uncertainty::heading_difference_deg(
-                                &s.calibration,
-                                &c,
-                                &self.up,
-                                &b,
-                            );
-                            (c, d)
-                        });
-                        match within {
-                            // a fit no better than the stand-in, agreeing with
-                            // it: the stand-in is served, with the fit's
-                            // uncertainty (and at least half the difference)
-                            Some((c, d)) if d <= 2.0 * s.sigma_deg => {
-                                self.adopt(&s);
-                                self.current = Some(c);
-                                self.sigma_deg = Some(s.sigma_deg.max(d / 2.0));
-                                self.confirmed_stand_in = true;
-                                self.replaced_poor_stand_in = false;
-                            }
-                            _ => {
-                                if !self.determined {
-                                    self.replaced_poor_stand_in = clearly_better;
-                                }
-                                self.adopt(&s);
-                                self.confirmed_stand_in = false;
-                            }
-                        }
-                        if !self.determined {
-                            // the misfit so far measured the stand-in
-                            self.misfit_sq = None;
-                            self.misfit_mean = None;
-                        }
-                        self.determined = true;
+                        self.serve_determined(&s, clearly_better, raw, scale);
                     }
                     // what the data do not determine is not served: the
                     // prior (or the last good fit) stays
@@ -184,7 +145,7 @@ impl Calibrator {
     }
 
     /// Serves the solution `s`: its calibration, stage and figures.
-    fn adopt(&mut self, s: &als::Solution) {
+    pub(super) fn adopt(&mut self, s: &als::Solution) {
         self.current = Some(s.calibration);
         self.stage = Some(s.stage);
         self.sigma_deg = Some(s.sigma_deg);
@@ -223,6 +184,8 @@ impl Calibrator {
         self.adopt(&s);
         self.determined = true;
         self.confirmed_stand_in = false;
+        self.disputed = false;
+        self.contradictions = 0;
         self.given = false;
         self.trusted = false;
         self.misfit_sq = None;

@@ -63,6 +63,14 @@ fn hermite(var: f64) -> [[f64; 5]; 5] {
 }
 
 impl Moments {
+    /// The mean squared norm of the samples, `None` before any.
+    pub fn mean_square_norm(&self) -> Option<f64> {
+        let sq = self.s[2][0][0] + self.s[0][2][0] + self.s[0][0][2];
+        (self.weight > 0.0)
+            .then(|| sq / self.weight)
+            .filter(|m| m.is_finite() && *m > 0.0)
+    }
+
     /// Adds one normalised sample with weight 1, after multiplying what was
     /// there by `keep` (1 = no forgetting).
     pub fn add(&mut self, h: &Vector3<f64>, keep: f64) {
@@ -181,6 +189,16 @@ mod tests {
         let psi = m.psi(&[0.0; 3]);
         assert!((psi - direct).norm() / direct.norm() < 1e-12);
         assert_eq!(m.weight, 200.0);
+    }
+
+    #[test]
+    fn the_mean_square_norm_is_that_of_the_samples_added() {
+        let mut m = Moments::default();
+        assert_eq!(m.mean_square_norm(), None);
+        m.add(&Vector3::new(1.0, 0.0, 0.0), 1.0);
+        m.add(&Vector3::new(0.0, 2.0, 2.0), 1.0);
+        let ms = m.mean_square_norm().unwrap();
+        assert!((ms - 4.5).abs() < 1e-12, "{ms}");
     }
 
     #[test]
