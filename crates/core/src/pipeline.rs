@@ -416,10 +416,14 @@ impl Pipeline {
     /// Tells the attitude engine how long the calibration in use (as of
     /// sample time `t`) has given the field the same directions.
     fn note_serving(&mut self, t: Timestamp) {
-        let cur = self.calibrator.current().copied();
-        let same = matches!((&self.serving, &cur), (Some((a, _)), Some(b)) if a.same_directions(b));
+        let cur = self.calibrator.current();
+        let same = match (&self.serving, cur) {
+            (Some((a, _)), Some(b)) => a.same_directions(b),
+            (None, None) => true,
+            _ => false,
+        };
         if !same {
-            self.serving = cur.map(|c| (c, t));
+            self.serving = cur.map(|c| (*c, t));
         }
         let unchanged_s = self.serving.map_or(0.0, |(_, since)| t.secs_since(since));
         self.attitude.calibration_unchanged_s(unchanged_s);

@@ -58,6 +58,10 @@ impl Calibration {
     /// same offset, and matrices one a positive multiple of the other
     /// (they differ at most in the field's scale, which turns no heading).
     pub fn same_directions(&self, other: &Calibration) -> bool {
+        // the common case first: the very same numbers
+        if self.m.as_slice() == other.m.as_slice() && self.h0.as_slice() == other.h0.as_slice() {
+            return true;
+        }
         if self.h0 != other.h0 {
             return false;
         }
