@@ -710,26 +710,19 @@ mod tests {
         let north = Vector3::new(0.4, 0.0, -0.9);
         let run = |unchanged_s: f64| {
             let mut a = VqfAhrs::new(VqfConfig::default());
-            let mut step = |trusted: bool| {
+            for k in 0..=100 {
+                if k == 100 {
+                    a.calibration_unchanged_s(unchanged_s);
+                }
                 a.update(&Input {
                     dt_s: 0.01,
                     gyro_dps: &still,
                     accel_g: &accel,
                     mag: Some(&north),
-                    mag_trusted: trusted,
+                    // trusted from the last sample on
+                    mag_trusted: k == 100,
                 });
-            };
-            for _ in 0..100 {
-                step(false);
             }
-            a.calibration_unchanged_s(unchanged_s);
-            a.update(&Input {
-                dt_s: 0.01,
-                gyro_dps: &still,
-                accel_g: &accel,
-                mag: Some(&north),
-                mag_trusted: true,
-            });
             a.align_left_deg()
         };
         // a calibration new to the filter: its heading is moved onto it
