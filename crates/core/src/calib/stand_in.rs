@@ -109,3 +109,93 @@ impl Calibrator {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::calib::als::params::Stage;
+    use crate::calib::{CalibratorConfig, EstimatorKind};
+
+    const SCALE: f64 = 500.0;
+
+    /// A fit with a hard iron of 5 % of the field, which turns the heading
+    /// from the stand-in's by a few degrees: it agrees with the stand-in
+    /// where its σ is large, and disagrees where it is small.
+    fn fit(sigma_deg: f64) -> Solution {
+        Solution {
+            stage: Stage::Sphere,
+            calibration: Calibration {
+                m: Matrix3::identity(),
+                h0: Vector3::new(25.0, 0.0, 0.0),
+            },
+            sigma_deg,
+            sigma_fit_deg: sigma_deg,
+            misfit: 0.01,
+            misfit_floor: 0.01,
+        }
+    }
+
+    fn calibrator() -> Calibrator {
+        Calibrator::new(CalibratorConfig {
+            estimator: EstimatorKind::Als,
+            field_strength: SCALE,
+            ..CalibratorConfig::default()
+        })
+    }
+
+    const AGREES: f64 = 100.0;
+    const DISAGREES: f64 = 0.01;
+
+    fn serve(c: &mut Calibrator, sigma_deg: f64) {
+        let raw = Vector3::new(300.0, 100.0, -380.0);
+        c.serve_determined(&fit(sigma_deg), false, &raw, SCALE);
+    }
+
+    #[test]
+    fn the_choice_between_stand_in_and_fit_changes_on_three_solves_in_a_row() {
+        let mut c = calibrator();
+        // a first fit that agrees confirms the stand-in at once
+        serve(&mut c, AGREES);
+        assert!(c.determined && c.confirmed_stand_in);
+        assert_eq!(c.current().unwrap().h0, Vector3::zeros());
+        // one or two disagreeing solves, broken by an agreeing one, do not
+        // replace it
+        for s in [DISAGREES, DISAGREES, AGREES, DISAGREES, DISAGREES] {
+            serve(&mut c, s);
+            assert!(c.confirmed_stand_in, "{s}");
+        }
+        // the third in a row does
+        serve(&mut c, DISAGREES);
+        assert!(!c.confirmed_stand_in && c.disputed);
+        assert_eq!(c.current().unwrap().h0.x, 25.0);
+        // the stand-in stays in contention: three agreeing solves bring it back
+        serve(&mut c, AGREES);
+        serve(&mut c, AGREES);
+        assert!(c.disputed && !c.confirmed_stand_in);
+        serve(&mut c, AGREES);
+        assert!(c.confirmed_stand_in && !c.disputed);
+        assert_eq!(c.current().unwrap().h0, Vector3::zeros());
+    }
+
+    #[test]
+    fn a_fit_that_predicts_clearly_better_takes_over_for_good() {
+        let mut c = calibrator();
+        serve(&mut c, AGREES);
+        let raw = Vector3::new(300.0, 100.0, -380.0);
+        c.serve_determined(&fit(AGREES), true, &raw, SCALE);
+        assert!(!c.confirmed_stand_in && !c.disputed);
+        // no longer weighed against the stand-in
+        for _ in 0..5 {
+            serve(&mut c, AGREES);
+        }
+        assert_eq!(c.current().unwrap().h0.x, 25.0);
+    }
+
+    #[test]
+    fn a_first_fit_that_disagrees_is_served_at_once_with_the_stand_in_in_contention() {
+        let mut c = calibrator();
+        serve(&mut c, DISAGREES);
+        assert!(c.determined && c.disputed);
+        assert_eq!(c.current().unwrap().h0.x, 25.0);
+    }
+}
