@@ -123,8 +123,19 @@ pub fn markdown(rows: &[StatusRow]) -> String {
         }
     };
     let mut all_n = Vec::new();
+    // the trials whose `N` samples go beyond 5°, and how many of them
+    let mut beyond = Vec::new();
     let (mut dist_off, mut dist_off_flag, mut und_flag, mut und_all) = (0, 0, 0, 0);
     for r in rows {
+        let out = r.n_err_deg.iter().filter(|&&e| e > 5.0).count();
+        if out > 0 {
+            let t = &r.trial;
+            beyond.push(format!(
+                "{} {out} of {}",
+                t.get(..2).unwrap_or(t),
+                r.n_err_deg.len()
+            ));
+        }
         let mut e = r.n_err_deg.clone();
         let _ = writeln!(
             s,
@@ -150,9 +161,14 @@ pub fn markdown(rows: &[StatusRow]) -> String {
     }
     let within5 = all_n.iter().filter(|&&e| e <= 5.0).count();
     let n = all_n.len();
+    let beyond = if beyond.is_empty() {
+        String::new()
+    } else {
+        format!(" (beyond it: {})", beyond.join(", "))
+    };
     let _ = writeln!(
         s,
-        "\n\"N\" samples: {n}, within 5°: {}, heading error p50 {}°, p99 {}°, max {}°. Disturbed trials: {} of the samples with the raw field >15 % off are L/P ({dist_off_flag} of {dist_off}). Undisturbed trials: {} of the samples are L/P ({und_flag} of {und_all}).",
+        "\n\"N\" samples: {n}, within 5°: {}{beyond}, heading error p50 {}°, p99 {}°, max {}°. Disturbed trials: {} of the samples with the raw field >15 % off are L/P ({dist_off_flag} of {dist_off}). Undisturbed trials: {} of the samples are L/P ({und_flag} of {und_all}).",
         pct(within5, n),
         fmt(percentile(&mut all_n.clone(), 0.5)),
         fmt(percentile(&mut all_n.clone(), 0.99)),
@@ -161,4 +177,38 @@ pub fn markdown(rows: &[StatusRow]) -> String {
         pct(und_flag, und_all),
     );
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(trial: &str, n_err_deg: Vec<f64>) -> StatusRow {
+        StatusRow {
+            trial: trial.into(),
+            disturbed: false,
+            first_n_s: Some(1.0),
+            movement: 10,
+            n_err_deg,
+            flagged: 0,
+            samples: 10,
+            off: 0,
+            off_flagged: 0,
+        }
+    }
+
+    #[test]
+    fn the_totals_name_the_trials_whose_n_samples_go_beyond_5_degrees() {
+        let rows = [
+            row("01_slow", vec![1.0, 2.0, 4.9]),
+            row("06_fast", vec![4.0, 5.5, 6.0, 3.0]),
+        ];
+        let md = markdown(&rows);
+        assert!(
+            md.contains("within 5°: 71.4 % (beyond it: 06 2 of 4),"),
+            "{md}"
+        );
+        let md = markdown(&rows[..1]);
+        assert!(md.contains("within 5°: 100.0 %, heading"), "{md}");
+    }
 }
