@@ -37,6 +37,12 @@ fn metrics(t: &Trial, q: &[Option<[f64; 4]>]) -> TrialMetrics {
     evaluate(q, &t.ref_q, &t.movement)
 }
 
+/// The cold start's figures and no correction's on `t`.
+fn cold_and_none(t: &Trial, cfg: &CoreConfig) -> (TrialMetrics, TrialMetrics) {
+    let run = |start: &Start| metrics(t, &run_headingd(t, cfg, start).quat);
+    (run(&Start::Cold), run(&Start::Uncorrected))
+}
+
 /// Runs `names` (every `decimate` rows averaged into one) from the state
 /// trial 01 left at the same rate, checks each against VQF's figures with
 /// the target's margins, and returns headingd's (heading, inclination) RMSE.
@@ -124,21 +130,19 @@ fn a_module_three_times_slower_is_still_within_vqfs_figures() {
 #[test]
 fn bench_broad_refuses_a_decimation_that_leaves_no_rows() {
     let Some(dir) = data_dir() else { return };
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_headingd"))
-        .args(["bench", "broad", "--data"])
-        .arg(&dir)
-        .args(["--decimate", "1000000"])
-        .output()
-        .unwrap();
+    let bench = |decimate: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_headingd"))
+            .args(["bench", "broad", "--data"])
+            .arg(&dir)
+            .args(["--decimate", decimate])
+            .output()
+            .unwrap()
+    };
+    let out = bench("1000000");
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--decimate 1000000 leaves"), "{err}");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_headingd"))
-        .args(["bench", "broad", "--data"])
-        .arg(&dir)
-        .args(["--decimate", "0"])
-        .output()
-        .unwrap();
+    let out = bench("0");
     assert!(!out.status.success());
     assert!(
         String::from_utf8_lossy(&out.stderr).contains("--decimate"),
@@ -159,8 +163,7 @@ fn no_correction_is_the_cold_start_where_no_fit_is_served() {
     // trial 08 turns fast every way: the fits change the heading (measured
     // 1.53° cold, 2.93° with no correction)
     let t = trial(&dir, "08_undisturbed_fast_rotation_with_breaks_A");
-    let cold = metrics(&t, &run_headingd(&t, &cfg, &Start::Cold).quat);
-    let none = metrics(&t, &run_headingd(&t, &cfg, &Start::Uncorrected).quat);
+    let (cold, none) = cold_and_none(&t, &cfg);
     assert!(none.missing_share() < 0.02, "{none:?}");
     assert!(
         none.heading_rmse_deg > cold.heading_rmse_deg + 0.5,
@@ -181,8 +184,7 @@ fn a_cold_start_keeps_no_correction_where_the_fits_agree_with_it() {
         "30_disturbed_stationary_magnet_C",
     ] {
         let t = trial(&dir, name);
-        let cold = metrics(&t, &run_headingd(&t, &cfg, &Start::Cold).quat);
-        let none = metrics(&t, &run_headingd(&t, &cfg, &Start::Uncorrected).quat);
+        let (cold, none) = cold_and_none(&t, &cfg);
         println!(
             "{name}: cold {:.2}°, none {:.2}°",
             cold.heading_rmse_deg, none.heading_rmse_deg

@@ -123,9 +123,7 @@ impl Calibrator {
         self.sigma_fit_deg = st.sigma_fit_deg.or(st.sigma_deg);
         self.misfit = st.misfit;
         self.determined = current.is_some();
-        self.confirmed_stand_in = false;
-        self.disputed = false;
-        self.contradictions = 0;
+        self.stand_in_out_of_play();
         self.given = current.is_some();
         self.trusted = st.trusted;
         self.coverage = Coverage::from_rows(&st.cells);

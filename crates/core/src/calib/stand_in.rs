@@ -68,27 +68,25 @@ impl Calibrator {
         }
         self.determined = true;
         self.adopt(s);
-        match verdict {
-            // agreeing with the stand-in: it is served, with the fit's
-            // uncertainty (and at least half the difference)
-            Some((d, true)) => {
-                self.current = Some(self.stand_in_at_learned_radius(scale));
-                self.sigma_deg = Some(s.sigma_deg.max(d / 2.0));
-                self.confirmed_stand_in = true;
-                self.replaced_poor_stand_in = false;
-                self.disputed = false;
-            }
-            // turned from the stand-in, not shown clearly better than it:
-            // the fit is served, the stand-in stays in contention
-            Some((_, false)) => {
-                self.confirmed_stand_in = false;
-                self.disputed = true;
-            }
-            None => {
-                self.confirmed_stand_in = false;
-                self.disputed = false;
-            }
+        // agreeing with the stand-in: it is served, with the fit's
+        // uncertainty (and at least half the difference)
+        if let Some((d, true)) = verdict {
+            self.current = Some(self.stand_in_at_learned_radius(scale));
+            self.sigma_deg = Some(s.sigma_deg.max(d / 2.0));
+            self.replaced_poor_stand_in = false;
         }
+        self.confirmed_stand_in = matches!(verdict, Some((_, true)));
+        // turned from the stand-in, not shown clearly better than it: the
+        // fit is served, the stand-in stays in contention
+        self.disputed = matches!(verdict, Some((_, false)));
+    }
+
+    /// The stand-in is out of play: neither served nor weighed against
+    /// the fits (a calibration restored or re-learnt replaced it).
+    pub(super) fn stand_in_out_of_play(&mut self) {
+        self.confirmed_stand_in = false;
+        self.disputed = false;
+        self.contradictions = 0;
     }
 
     /// The stand-in (no offset, no shape) at the radius of the samples
@@ -105,7 +103,7 @@ impl Calibrator {
                 m: Matrix3::identity() * (self.cfg.field_strength / (scale * ms.sqrt())),
                 h0: Vector3::zeros(),
             },
-            _ => self.prior_or_uncorrected(scale),
+            None => self.prior_or_uncorrected(scale),
         }
     }
 }

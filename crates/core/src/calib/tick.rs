@@ -183,9 +183,7 @@ impl Calibrator {
         self.previous = self.current;
         self.adopt(&s);
         self.determined = true;
-        self.confirmed_stand_in = false;
-        self.disputed = false;
-        self.contradictions = 0;
+        self.stand_in_out_of_play();
         self.given = false;
         self.trusted = false;
         self.misfit_sq = None;

@@ -92,6 +92,12 @@ impl Trial {
     }
 }
 
+/// The trial's number, the short name tables and charts use: the first
+/// two characters of its name (`"01"` for `01_undisturbed_slow_rotation_A`).
+pub fn short_name(name: &str) -> &str {
+    name.get(..2).unwrap_or(name)
+}
+
 /// An error while loading a trial.
 #[derive(Debug)]
 pub enum LoadError {

@@ -129,8 +129,10 @@ pub fn evaluate(est: &[Option<Quat>], ref_q: &[Option<Quat>], movement: &[bool])
         };
         n_evaluated += 1;
         let d = error_quat(&q, r);
-        sum_h += heading_error_rad(&d).powi(2);
-        sum_signed += heading_error_signed_rad(&d);
+        // the unsigned error is its size: one arctangent for both
+        let h = heading_error_signed_rad(&d);
+        sum_h += h * h;
+        sum_signed += h;
         sum_i += inclination_error_rad(&d).powi(2);
     }
     let rms = |s: f64| {

@@ -10,6 +10,6 @@ pub mod run;
 pub mod status;
 pub mod table;
 
-pub use data::{load_dir, load_trial, Trial};
+pub use data::{load_dir, load_trial, short_name, Trial};
 pub use metrics::{evaluate, TrialMetrics};
 pub use run::{run_headingd, run_vqf, Start};

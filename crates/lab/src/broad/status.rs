@@ -4,7 +4,7 @@
 //! disturbed trials (against those whose raw field really was off) and in
 //! the undisturbed ones.
 
-use super::data::Trial;
+use super::data::{short_name, Trial};
 use super::metrics::{error_quat, heading_error_rad};
 use super::run::{run_headingd, Start};
 use headingd_core::pipeline::CoreConfig;
@@ -129,10 +129,9 @@ pub fn markdown(rows: &[StatusRow]) -> String {
     for r in rows {
         let out = r.n_err_deg.iter().filter(|&&e| e > 5.0).count();
         if out > 0 {
-            let t = &r.trial;
             beyond.push(format!(
                 "{} {out} of {}",
-                t.get(..2).unwrap_or(t),
+                short_name(&r.trial),
                 r.n_err_deg.len()
             ));
         }

@@ -1,7 +1,7 @@
 //! The BROAD benchmark: every trial from three starts and VQF beside them,
 //! as a Markdown table and an SVG bar chart.
 
-use super::data::Trial;
+use super::data::{short_name, Trial};
 use super::metrics::{evaluate, TrialMetrics};
 use super::run::{as_saved, rest_field_ut, run_headingd, run_vqf, Start};
 use headingd_core::pipeline::CoreConfig;
@@ -155,7 +155,7 @@ pub fn markdown(rows: &[Row]) -> String {
             "none".to_string()
         } else {
             w.iter()
-                .map(|(t, d)| format!("{} {d:+.2}°", t.get(..2).unwrap_or(t)))
+                .map(|(t, d)| format!("{} {d:+.2}°", short_name(t)))
                 .collect::<Vec<_>>()
                 .join(", ")
         }
@@ -281,7 +281,7 @@ pub fn svg(rows: &[Row], clip: f64) -> String {
                     r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
                     left + (t as f64 + 0.5) * slot,
                     y0 + panel + 14.0,
-                    r.trial.get(..2).unwrap_or(&r.trial)
+                    short_name(&r.trial)
                 );
             }
         }
