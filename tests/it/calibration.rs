@@ -248,3 +248,45 @@ fn no_sample_is_n_and_wrong_after_any_of_several_lasting_hard_iron_changes() {
     // (rate, added hard iron, seed, "N" samples > 2° off, re-learned after)
     assert!(bad.is_empty(), "{bad:?}");
 }
+
+#[test]
+fn a_lasting_hard_iron_change_too_small_to_flag_is_learnt_again_within_a_minute() {
+    use headingd_lab::accuracy::relearn::run_seed;
+    use headingd_lab::sim::scenario::IronChange;
+    use nalgebra::Vector3;
+    // 3 to 10 % of the field (480): under the disturbance test's margin,
+    // yet up to 17° of heading; without the staleness test the fit took
+    // 8-10 minutes to outweigh the old field, "N" all along
+    let dirs = [
+        Vector3::new(180.0, -150.0, 100.0),
+        Vector3::new(-100.0, 200.0, -150.0),
+        Vector3::new(0.0, 0.0, 250.0),
+    ];
+    let mut bad = Vec::new();
+    let mut seen = Vec::new();
+    for rate_hz in [10.0, 50.0] {
+        for dir in dirs {
+            for frac in [0.03, 0.05, 0.1] {
+                let h0_add = dir.normalize() * (480.0 * frac);
+                let sc = Scenario {
+                    rate_hz,
+                    iron_change: Some(IronChange {
+                        start_s: 120.0,
+                        h0_add,
+                    }),
+                    ..Scenario::relearn()
+                };
+                let r = run_seed(&sc, 1);
+                seen.push((rate_hz, frac, r.after_s, r.bad_n));
+                // "N" while the old calibration was in use only until the
+                // spread was measured (a second and a half)
+                if r.after_s.is_none_or(|s| s > 60.0) || r.bad_n as f64 > 1.5 * rate_hz {
+                    bad.push((rate_hz, h0_add, r.bad_n, r.after_s));
+                }
+            }
+        }
+    }
+    eprintln!("(rate, share of the field, re-learned after, N > 2°): {seen:?}");
+    // (rate, added hard iron, "N" samples > 2° off, re-learned after)
+    assert!(bad.is_empty(), "{bad:?}");
+}

@@ -79,6 +79,8 @@ impl Saved {
         c.given = self.given;
         c.trusted = self.trusted;
         c.detector = super::Detector::expecting(self.dip_deg.or(c.cfg.expected_dip_deg));
+        c.staleness.reset();
+        c.restart_rms = None;
     }
 
     /// The calibration it served, if any.

@@ -32,6 +32,7 @@ pub mod relearn;
 mod rest;
 pub mod rls;
 mod rules;
+pub mod stale;
 mod stand_in;
 pub mod state;
 mod status;
@@ -146,6 +147,13 @@ pub struct Calibrator {
     /// The calibrated field's direction against the turn the gyro measured
     /// ([`turning`]).
     turning: turning::Turning,
+    /// Whether the calibration in use still explains the field ([`stale`]).
+    staleness: stale::Staleness,
+    /// The calibration in use does not explain the field now: not "N".
+    stale_now: bool,
+    /// Learning started again: how well the calibration in use predicted
+    /// the field then (relative RMS), which a fit must beat to be served.
+    restart_rms: Option<f64>,
 }
 
 pub use rest::{LARGE_CHANGE, REST_KNOWN_S, REST_REF_S, STILL_TURN_DEG, STILL_VECTOR_DEG};
@@ -222,6 +230,9 @@ impl Calibrator {
             unconfirmed: Vec::new(),
             rest: rest::AtRest::default(),
             turning: turning::Turning::default(),
+            staleness: stale::Staleness::default(),
+            stale_now: false,
+            restart_rms: None,
         }
     }
 
@@ -419,6 +430,7 @@ impl Calibrator {
             *m += MISFIT_WEIGHT * (r * r - *m);
             let m = self.misfit_mean.get_or_insert(r);
             *m += MISFIT_WEIGHT * (r - *m);
+            self.staleness.observe(r, time);
         }
         self.status_in_use = self.status_of(dist);
         self.status = self.status_of(self.reported(dist));
@@ -430,7 +442,7 @@ impl Calibrator {
         match dist {
             Disturbance::Low => MagStatus::Low,
             Disturbance::High => MagStatus::High,
-            Disturbance::None if self.trusted => MagStatus::Normal,
+            Disturbance::None if self.trusted && !self.stale_now => MagStatus::Normal,
             Disturbance::None => MagStatus::Calibrating,
         }
     }

@@ -50,6 +50,10 @@ pub struct CalCounters {
     /// field ([`relearn`](super::relearn)).
     #[serde(default)]
     pub relearned: u64,
+    /// Times learning started again because the calibration in use no
+    /// longer explained the field ([`stale`](super::stale)).
+    #[serde(default)]
+    pub stale_restarts: u64,
 }
 
 /// The figures behind the state, for the CAL record.

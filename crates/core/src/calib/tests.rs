@@ -597,3 +597,42 @@ fn a_calibrator_told_not_to_serve_fits_keeps_no_correction() {
     assert_eq!(c.status(), MagStatus::Calibrating);
     assert!(c.counters().learned > 100, "{:?}", c.counters());
 }
+
+#[test]
+fn a_small_lasting_change_unflagged_withdraws_trust_and_is_learnt_again() {
+    let (mut c, old) = relearning_calibrator();
+    // 6 % of the field: under the disturbance test's margin
+    let h0 = Vector3::new(120.0, -80.0, 40.0) + Vector3::new(25.0, -20.0, 10.0);
+    let probes: Vec<_> = spiral(20).map(|u| u * 500.0 + h0).collect();
+    // how far a calibration is from explaining the new field (relative)
+    let off = |cal: &Calibration| {
+        probes
+            .iter()
+            .map(|p| (cal.apply(p).norm() - 1.0).abs())
+            .fold(0.0, f64::max)
+    };
+    assert!(off(&old) > 0.04, "{}", off(&old));
+    let (mut flagged, mut stale_normal, mut learnt_at) = (0, 0, None);
+    for (v, t) in tumble(&h0, 60.0, 900) {
+        c.update(&v, None, t);
+        flagged += usize::from(matches!(c.status(), MagStatus::Low | MagStatus::High));
+        let cal = c.current().unwrap();
+        if c.status() == MagStatus::Normal && off(cal) > 0.02 {
+            stale_normal += 1;
+        }
+        if learnt_at.is_none() && off(cal) < 0.01 {
+            learnt_at = Some(t.as_secs_f64() - 60.0);
+        }
+    }
+    assert_eq!(flagged, 0);
+    assert_eq!(c.counters().stale_restarts, 1);
+    assert_eq!(c.counters().relearned, 0);
+    // "N" with the old calibration only until the test has seen the spread
+    assert!(
+        stale_normal <= 30,
+        "{stale_normal} samples N with the old calibration"
+    );
+    let learnt_at = learnt_at.expect("learnt again");
+    assert!(learnt_at < 60.0, "learnt again after {learnt_at:.1} s");
+    assert_eq!(c.status(), MagStatus::Normal);
+}

@@ -9,7 +9,7 @@ use super::rules::{
     determined_fit, judge_rls, offset_within_field, predicts_better, trusted_als, CLEARLY_BETTER,
     WIDE_COVERAGE,
 };
-use super::{coverage, home, Calibrator, Engine, MIN_POINTS};
+use super::{coverage, home, stale, Calibrator, Engine, MIN_POINTS};
 use crate::time::Timestamp;
 use nalgebra::Vector3;
 
@@ -48,8 +48,20 @@ impl Calibrator {
                 match a.solve(&var, scale, field, &prior, &self.up, raw) {
                     Some(s)
                         if determined_fit(&s, self.cfg.n_bound_deg)
-                            && (self.determined
-                                || predicts_better(a.predictors.rms(s.stage), spread))
+                            && match self.restart_rms {
+                                // learning started again: a fit replaces
+                                // the calibration in use once it is as
+                                // precise as "N" asks and predicts the
+                                // field better
+                                Some(in_use) => {
+                                    2.0 * s.sigma_deg <= self.cfg.n_bound_deg
+                                        && predicts_better(a.predictors.rms(s.stage), Some(in_use))
+                                }
+                                None => {
+                                    self.determined
+                                        || predicts_better(a.predictors.rms(s.stage), spread)
+                                }
+                            }
                             && (offset_within_field(&s.calibration, field)
                                 || self
                                     .coverage
@@ -60,6 +72,7 @@ impl Calibrator {
                             (spread, a.predictors.rms(s.stage)),
                             (Some(st), Some(f)) if st >= CLEARLY_BETTER * f
                         );
+                        self.restart_rms = None;
                         self.serve_determined(&s, clearly_better, raw, scale);
                     }
                     // what the data do not determine is not served: the
@@ -93,6 +106,9 @@ impl Calibrator {
         let was_trusted = self.trusted;
         self.trusted = match self.engine {
             Engine::Rls(_) => judge_rls(&self.cfg, &self.quality()),
+            // learning started again: the calibration in use no longer
+            // explains the field
+            Engine::Als(_) if self.restart_rms.is_some() => false,
             Engine::Als(_) => {
                 self.determined
                     && trusted_als(self.sigma_deg, self.sigma_fit_deg, &self.cfg, self.trusted)
@@ -100,10 +116,55 @@ impl Calibrator {
             // the user vouches for a calibration given as it is
             Engine::Fixed => true,
         };
+        self.judge_staleness(time, &var);
         if self.trusted && !was_trusted && !self.given {
             // what the test learned so far (the dip, a disturbance under
             // way) was judged against fits not yet trusted
             self.detector = Detector::expecting(self.cfg.expected_dip_deg);
+        }
+    }
+
+    /// Whether the calibration in use still explains the field
+    /// ([`stale`](super::stale)): not "N" while it does not, and learnt
+    /// again once that has lasted (once no change is being learned on the
+    /// side: that one replaces it, or is dropped). For `als` serving its
+    /// fits.
+    fn judge_staleness(&mut self, time: Timestamp, var: &[f64; 3]) {
+        self.stale_now = false;
+        let Engine::Als(a) = &self.engine else {
+            return;
+        };
+        let settings = a.settings;
+        if !self.cfg.serve_fits {
+            return;
+        }
+        let noise_sq = var.iter().sum::<f64>() / 3.0;
+        let expected = self.misfit.map(|m| (m * m + noise_sq).sqrt());
+        match self
+            .staleness
+            .judge(expected, self.trusted, self.given, time)
+        {
+            stale::Verdict::Fine => {}
+            stale::Verdict::Restart if self.challenger.is_none() => {
+                // what was learned mixes the field that was with the one
+                // that is: learn from here, serving the calibration in use
+                // (the prior of the fits to come) until one is determined
+                self.engine = Engine::Als(StagedAls::new(settings));
+                self.coverage = super::Coverage::default();
+                self.coverage_points = 0;
+                self.stand_in_out_of_play();
+                self.trusted = false;
+                // what it flags may be the calibration being off
+                self.given = false;
+                self.misfit_sq = None;
+                self.misfit_mean = None;
+                self.history.clear();
+                self.learned_at_tick = self.counters.learned;
+                self.restart_rms = self.staleness.rms();
+                self.staleness.reset();
+                self.counters.stale_restarts += 1;
+            }
+            stale::Verdict::Stale | stale::Verdict::Restart => self.stale_now = true,
         }
     }
 
@@ -193,5 +254,7 @@ impl Calibrator {
         self.detector = Detector::expecting(self.cfg.expected_dip_deg);
         self.turning.forget();
         self.counters.relearned += 1;
+        self.staleness.reset();
+        self.restart_rms = None;
     }
 }

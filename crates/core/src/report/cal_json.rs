@@ -58,6 +58,7 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>, memo: &mut CalJsonMemo) {
         rejected_disturbance,
         unusable_fits,
         relearned,
+        stale_restarts,
     } = counters;
     out.reserve(1024 + device.len());
     let CalJsonMemo { buf, last } = memo;
@@ -87,6 +88,7 @@ pub fn write_cal(c: &Cal, out: &mut Vec<u8>, memo: &mut CalJsonMemo) {
         (b",\"rejected_disturbance\":", rejected_disturbance),
         (b",\"unusable_fits\":", unusable_fits),
         (b",\"relearned\":", relearned),
+        (b",\"stale_restarts\":", stale_restarts),
     ] {
         t.put(key);
         t.uint(*n);
@@ -190,6 +192,7 @@ mod tests {
             rejected_disturbance: 0,
             unusable_fits: rng.next_u64() % 3,
             relearned: rng.next_u64() % 2,
+            stale_restarts: rng.next_u64() % 2,
         };
         let mut num = |d: i32| {
             let x = (rng.uniform() - 0.5) * 10f64.powi((rng.next_u64() % 10) as i32 - 4);

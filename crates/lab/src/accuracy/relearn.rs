@@ -62,27 +62,44 @@ pub fn run_seed(sc: &Scenario, seed: u64) -> Relearned {
     }
 }
 
-/// The table over `seeds` seeds.
+/// The table over `seeds` seeds: a new hard iron of half the field (flagged,
+/// learnt on the side), and one of 5 % (too small to flag, found by the
+/// calibrated field's spread) after 2 and after 15 minutes.
 pub fn markdown(seeds: u64) -> String {
-    let sc = Scenario::relearn();
+    let cases = [
+        (
+            "hard iron +0.5 field at 120 s (tumble)",
+            Scenario::relearn(),
+        ),
+        (
+            "hard iron +0.05 field at 120 s (tumble)",
+            Scenario::relearn_small(120.0),
+        ),
+        (
+            "hard iron +0.05 field at 900 s (tumble)",
+            Scenario::relearn_small(900.0),
+        ),
+    ];
     let mut s = String::new();
     let _ = writeln!(
         s,
         "\n| lasting change | seed | re-learned after, s | heading RMS until then, ° | max, ° | flagged L/P until then | \"N\" > 2° after the change |"
     );
     let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|");
-    for seed in 1..=seeds {
-        let r = run_seed(&sc, seed);
-        let _ = writeln!(
-            s,
-            "| hard iron +0.5 field at 120 s (tumble) | {seed} | {} | {:.2} | {:.2} | {} of {} | {} |",
-            r.after_s.map_or("never".into(), |t| format!("{t:.1}")),
-            r.rms_deg,
-            r.max_deg,
-            r.flagged,
-            r.samples,
-            r.bad_n,
-        );
+    for (case, sc) in &cases {
+        for seed in 1..=seeds {
+            let r = run_seed(sc, seed);
+            let _ = writeln!(
+                s,
+                "| {case} | {seed} | {} | {:.2} | {:.2} | {} of {} | {} |",
+                r.after_s.map_or("never".into(), |t| format!("{t:.1}")),
+                r.rms_deg,
+                r.max_deg,
+                r.flagged,
+                r.samples,
+                r.bad_n,
+            );
+        }
     }
     s
 }

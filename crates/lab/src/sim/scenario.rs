@@ -211,6 +211,21 @@ impl Scenario {
         }
     }
 
+    /// The tumble with a small new hard iron at `start_s`: 5 % of the
+    /// field (under the disturbance test's margin, up to 7° of heading),
+    /// for good; 180 s after it.
+    pub fn relearn_small(start_s: f64) -> Scenario {
+        let tumble = Scenario::tumble();
+        let h0_add =
+            Vector3::new(180.0, -150.0, 100.0).normalize() * (0.05 * tumble.field_strength());
+        Scenario {
+            name: "relearn-small",
+            duration_s: start_s + 180.0,
+            iron_change: Some(IronChange { start_s, h0_add }),
+            ..tumble
+        }
+    }
+
     pub fn by_name(name: &str) -> Option<Scenario> {
         match name {
             "paper" => Some(Scenario::paper()),
