@@ -279,8 +279,8 @@ fn a_lasting_hard_iron_change_too_small_to_flag_is_learnt_again_within_a_minute(
                 let r = run_seed(&sc, 1);
                 seen.push((rate_hz, frac, r.after_s, r.bad_n));
                 // "N" while the old calibration was in use only until the
-                // spread was measured (a second and a half)
-                if r.after_s.is_none_or(|s| s > 60.0) || r.bad_n as f64 > 1.5 * rate_hz {
+                // spread has risen (under a second)
+                if r.after_s.is_none_or(|s| s > 60.0) || r.bad_n as f64 > rate_hz {
                     bad.push((rate_hz, h0_add, r.bad_n, r.after_s));
                 }
             }

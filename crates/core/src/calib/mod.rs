@@ -431,6 +431,9 @@ impl Calibrator {
             let m = self.misfit_mean.get_or_insert(r);
             *m += MISFIT_WEIGHT * (r - *m);
             self.staleness.observe(r, time);
+            if self.staleness.beyond() {
+                self.stale_now = true;
+            }
         }
         self.status_in_use = self.status_of(dist);
         self.status = self.status_of(self.reported(dist));

@@ -96,6 +96,13 @@ impl Staleness {
         Some(self.spread()? / self.expected?)
     }
 
+    /// Whether the recent spread is now beyond [`FACTOR`] times what is
+    /// expected (armed, and what is expected measured): the calibration
+    /// is not to be trusted from this sample on, not from the next tick.
+    pub fn beyond(&self) -> bool {
+        !self.measuring && self.ratio().is_some_and(|x| x > FACTOR)
+    }
+
     /// The recent RMS of the relative misfit (how well the calibration in
     /// use predicts the field's magnitude), once measured.
     pub fn rms(&self) -> Option<f64> {
