@@ -12,9 +12,9 @@
 //! sensor's noise and the misfit its fit left), taken while it is trusted
 //! and explains the field, and measures the spread of the last seconds
 //! ([`TAU_S`]). Beyond [`FACTOR`] times what it should be, the calibration
-//! is no longer trusted; lasting [`LASTING_S`], learning starts again from
-//! the samples that follow, the calibration in use served until a fit of
-//! them is determined.
+//! is not `N`; lasting [`LASTING_S`], learning starts again from the
+//! samples that follow, the calibration in use served until a fit of them
+//! is as precise as `N` asks and predicts the field better.
 
 use crate::time::Timestamp;
 
@@ -29,8 +29,8 @@ pub const REFRESH: f64 = 2.0;
 /// Seconds the spread must stay beyond [`FACTOR`] before learning starts
 /// again.
 pub const LASTING_S: f64 = 10.0;
-/// The least spread expected, relative: a sensor reported noiseless and a
-/// perfect fit still quantise.
+/// The least spread expected, relative: a sensor reported noiseless, with
+/// a perfect fit, still has its quantisation.
 pub const MIN_EXPECTED: f64 = 0.002;
 
 /// What the test says at a tick.
@@ -38,7 +38,7 @@ pub const MIN_EXPECTED: f64 = 0.002;
 pub enum Verdict {
     /// The calibration explains the field (or the test is not armed).
     Fine,
-    /// It does not: not to be trusted.
+    /// It does not: not `N`.
     Stale,
     /// It has not for [`LASTING_S`]: learn again.
     Restart,
