@@ -212,10 +212,23 @@ fn a_calibration_learned_under_another_mounting_is_not_used() {
     assert_eq!(aside, 1);
 }
 
+/// The tumble at `rate_hz` with `h0_add` (counts) added to its hard iron
+/// from 120 s on, for good.
+fn changed_at_120_s(rate_hz: f64, h0_add: nalgebra::Vector3<f64>) -> Scenario {
+    use headingd_lab::sim::scenario::IronChange;
+    Scenario {
+        rate_hz,
+        iron_change: Some(IronChange {
+            start_s: 120.0,
+            h0_add,
+        }),
+        ..Scenario::relearn()
+    }
+}
+
 #[test]
 fn no_sample_is_n_and_wrong_after_any_of_several_lasting_hard_iron_changes() {
     use headingd_lab::accuracy::relearn::run_seed;
-    use headingd_lab::sim::scenario::IronChange;
     use nalgebra::Vector3;
     // new hard irons of a fifth to two thirds of the field, along
     // different axes, at the module's slowest and a faster rate
@@ -229,14 +242,7 @@ fn no_sample_is_n_and_wrong_after_any_of_several_lasting_hard_iron_changes() {
     let mut bad = Vec::new();
     for rate_hz in [10.0, 50.0] {
         for h0_add in adds {
-            let sc = Scenario {
-                rate_hz,
-                iron_change: Some(IronChange {
-                    start_s: 120.0,
-                    h0_add,
-                }),
-                ..Scenario::relearn()
-            };
+            let sc = changed_at_120_s(rate_hz, h0_add);
             for seed in 1..=3 {
                 let r = run_seed(&sc, seed);
                 if r.bad_n > 0 || r.after_s.is_none() {
@@ -252,7 +258,6 @@ fn no_sample_is_n_and_wrong_after_any_of_several_lasting_hard_iron_changes() {
 #[test]
 fn a_lasting_hard_iron_change_too_small_to_flag_is_learnt_again_within_a_minute() {
     use headingd_lab::accuracy::relearn::run_seed;
-    use headingd_lab::sim::scenario::IronChange;
     use nalgebra::Vector3;
     // 3 to 10 % of the field (480): under the disturbance test's margin,
     // yet up to 17° of heading; without the staleness test the fit took
@@ -268,15 +273,7 @@ fn a_lasting_hard_iron_change_too_small_to_flag_is_learnt_again_within_a_minute(
         for dir in dirs {
             for frac in [0.03, 0.05, 0.1] {
                 let h0_add = dir.normalize() * (480.0 * frac);
-                let sc = Scenario {
-                    rate_hz,
-                    iron_change: Some(IronChange {
-                        start_s: 120.0,
-                        h0_add,
-                    }),
-                    ..Scenario::relearn()
-                };
-                let r = run_seed(&sc, 1);
+                let r = run_seed(&changed_at_120_s(rate_hz, h0_add), 1);
                 seen.push((rate_hz, frac, r.after_s, r.bad_n));
                 // "N" while the old calibration was in use only until the
                 // spread has risen (under a second)

@@ -149,19 +149,8 @@ impl Calibrator {
                 // what was learned mixes the field that was with the one
                 // that is: learn from here, serving the calibration in use
                 // (the prior of the fits to come) until one is determined
-                self.engine = Engine::Als(StagedAls::new(settings));
-                self.coverage = super::Coverage::default();
-                self.coverage_points = 0;
-                self.stand_in_out_of_play();
-                self.trusted = false;
-                // what it flags may be the calibration being off
-                self.given = false;
-                self.misfit_sq = None;
-                self.misfit_mean = None;
-                self.history.clear();
-                self.learned_at_tick = self.counters.learned;
                 self.restart_rms = self.staleness.rms();
-                self.staleness.reset();
+                self.learn_afresh(StagedAls::new(settings), super::Coverage::default());
                 self.counters.stale_restarts += 1;
             }
             stale::Verdict::Stale | stale::Verdict::Restart => self.stale_now = true,
@@ -238,12 +227,24 @@ impl Calibrator {
             self.home = Some(home::Home::new(home::Saved::of(self), time, ch.side()));
         }
         let (als, coverage) = ch.into_parts();
-        self.engine = Engine::Als(als);
-        self.coverage = coverage;
-        self.coverage_points = 0;
+        self.learn_afresh(als, coverage);
         self.previous = self.current;
         self.adopt(&s);
         self.determined = true;
+        self.restart_rms = None;
+        self.detector = Detector::expecting(self.cfg.expected_dip_deg);
+        self.turning.forget();
+        self.counters.relearned += 1;
+    }
+
+    /// Continues from `als` and the directions `coverage` has seen, the
+    /// calibration in use kept but no longer trusted, nor taken as given
+    /// (what it flags may be its own error), nor weighed against the
+    /// stand-in; what was measured against it starts again.
+    fn learn_afresh(&mut self, als: StagedAls, coverage: super::Coverage) {
+        self.engine = Engine::Als(als);
+        self.coverage = coverage;
+        self.coverage_points = 0;
         self.stand_in_out_of_play();
         self.given = false;
         self.trusted = false;
@@ -251,10 +252,6 @@ impl Calibrator {
         self.misfit_mean = None;
         self.history.clear();
         self.learned_at_tick = self.counters.learned;
-        self.detector = Detector::expecting(self.cfg.expected_dip_deg);
-        self.turning.forget();
-        self.counters.relearned += 1;
         self.staleness.reset();
-        self.restart_rms = None;
     }
 }
