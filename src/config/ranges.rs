@@ -166,6 +166,11 @@ pub fn keys(raw: &RawConfig) -> Vec<Key> {
             Range::closed(0.0, 86_400.0),
         ),
         key(
+            "magnetometer.stale_factor",
+            m.stale_factor,
+            Range::closed(0.0, 100.0),
+        ),
+        key(
             "magnetometer.gate_pct",
             m.gate_pct,
             Range::above(0.0, 100.0),
@@ -294,12 +299,25 @@ pub fn keys(raw: &RawConfig) -> Vec<Key> {
 
 /// "key: must be …" for every key out of its range.
 pub fn problems(raw: &RawConfig) -> Vec<String> {
-    keys(raw)
+    let mut p: Vec<String> = keys(raw)
         .into_iter()
         .filter(|k| !k.range.contains(k.value))
         .map(|k| format!("{}: must be {} (got {})", k.name, k.range, k.value))
-        .collect()
+        .collect();
+    // under twice, a calibration would be stale that explains the field
+    // as well as when it was trusted
+    let f = raw.magnetometer.stale_factor;
+    if f > 0.0 && f < MIN_STALE_FACTOR {
+        p.push(format!(
+            "magnetometer.stale_factor: must be 0 (off) or at least {MIN_STALE_FACTOR} (got {f})"
+        ));
+    }
+    p
 }
+
+/// The least `magnetometer.stale_factor` other than 0: the spread within
+/// which the test takes the calibration as explaining the field.
+const MIN_STALE_FACTOR: f64 = headingd_core::calib::stale::REFRESH;
 
 #[cfg(test)]
 mod tests {

@@ -245,6 +245,9 @@ pub struct RawMagnetometer {
     /// als: seconds a re-learnt calibration stays provisional, the one it
     /// replaced kept (0 = accepted at once).
     pub relearn_keep_s: f64,
+    /// als: the calibrated field's magnitude spreading this many times more
+    /// than when the calibration was trusted makes it stale (0 = off).
+    pub stale_factor: f64,
     pub rls: RawRls,
     pub als: RawAls,
     pub disturbance: RawDisturbance,
@@ -280,6 +283,7 @@ impl Default for RawMagnetometer {
             max_change_deg: c.max_change_deg,
             stability_window_s: c.stability_window_s,
             relearn_keep_s: c.relearn_keep_s,
+            stale_factor: c.stale_factor,
             rls: RawRls::default(),
             als: RawAls::default(),
             disturbance: RawDisturbance::default(),

@@ -227,6 +227,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
                 max_change_deg: m.max_change_deg,
                 stability_window_s: m.stability_window_s,
                 relearn_keep_s: m.relearn_keep_s,
+                stale_factor: m.stale_factor,
                 serve_fits: true,
             },
             declination_deg: h.declination_deg.unwrap_or(0.0),
@@ -384,6 +385,13 @@ mod tests {
         let c =
             validate(&parse("[magnetometer]\nrelearn_keep_s = 0.0\n", "t.toml").unwrap()).unwrap();
         assert_eq!(c.core.calibrator.relearn_keep_s, 0.0);
+        // the staleness test: off at 0, refused between 0 and 2
+        let e = validate(&parse("[magnetometer]\nstale_factor = 1.5\n", "t.toml").unwrap())
+            .unwrap_err();
+        assert!(e.0.contains("magnetometer.stale_factor"), "{e}");
+        let c =
+            validate(&parse("[magnetometer]\nstale_factor = 0.0\n", "t.toml").unwrap()).unwrap();
+        assert_eq!(c.core.calibrator.stale_factor, 0.0);
         // the older name still reads
         let c = validate(&parse("[magnetometer]\nmax_heading_unc_deg = 2.5\n", "t.toml").unwrap())
             .unwrap();

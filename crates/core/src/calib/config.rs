@@ -74,6 +74,11 @@ pub struct CalibratorConfig {
     /// field fits it again), and `mag_st` says the field is disturbed.
     /// 0 accepts a re-learnt calibration at once.
     pub relearn_keep_s: f64,
+    /// `als`: how many times the spread of the calibrated field's
+    /// magnitude may exceed what the trusted calibration showed before it
+    /// no longer explains the field (not "N"; lasting 10 s, learnt again:
+    /// [`stale`](super::stale)). 0 turns the test off.
+    pub stale_factor: f64,
     /// `als`: serve the fits the data determine, learned and re-learnt.
     /// `false` keeps the uncorrected stand-in throughout, the calibrator
     /// judging and flagging as before: what no correction at all would
@@ -100,6 +105,7 @@ impl Default for CalibratorConfig {
             max_change_deg: 0.25,
             stability_window_s: 10.0,
             relearn_keep_s: 300.0,
+            stale_factor: super::stale::FACTOR,
             serve_fits: true,
         }
     }

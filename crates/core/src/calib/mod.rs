@@ -431,7 +431,7 @@ impl Calibrator {
             let m = self.misfit_mean.get_or_insert(r);
             *m += MISFIT_WEIGHT * (r - *m);
             self.staleness.observe(r, time);
-            if self.staleness.beyond() {
+            if self.cfg.stale_factor > 0.0 && self.staleness.beyond(self.cfg.stale_factor) {
                 self.stale_now = true;
             }
         }

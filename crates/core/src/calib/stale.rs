@@ -21,7 +21,8 @@ use crate::time::Timestamp;
 /// Time constant of the recent spread, seconds of sample time.
 pub const TAU_S: f64 = 10.0;
 /// The recent spread, as a multiple of the one expected, beyond which the
-/// calibration no longer explains the field.
+/// calibration no longer explains the field (the default of
+/// `magnetometer.stale_factor`).
 pub const FACTOR: f64 = 3.0;
 /// The expected spread is taken again while the recent one is within this
 /// multiple of it (the fit refined, the sensor warmed).
@@ -96,11 +97,11 @@ impl Staleness {
         Some(self.spread()? / self.expected?)
     }
 
-    /// Whether the recent spread is now beyond [`FACTOR`] times what is
+    /// Whether the recent spread is now beyond `factor` times what is
     /// expected (armed, and what is expected measured): the calibration
     /// is not to be trusted from this sample on, not from the next tick.
-    pub fn beyond(&self) -> bool {
-        !self.measuring && self.ratio().is_some_and(|x| x > FACTOR)
+    pub fn beyond(&self, factor: f64) -> bool {
+        !self.measuring && self.ratio().is_some_and(|x| x > factor)
     }
 
     /// The recent RMS of the relative misfit (how well the calibration in
@@ -117,11 +118,13 @@ impl Staleness {
     /// is expected from the start. While the calibration explains the
     /// field, what is expected follows it down as the fit is refined, never
     /// under what was predicted when the test was armed.
+    /// The calibration is stale beyond `factor` times what is expected.
     pub fn judge(
         &mut self,
         predicted: Option<f64>,
         trusted: bool,
         given: bool,
+        factor: f64,
         time: Timestamp,
     ) -> Verdict {
         let predicted = predicted
@@ -150,7 +153,7 @@ impl Staleness {
         if trusted && ratio <= REFRESH {
             self.expected = Some(self.floor.max(spread.min(expected)));
         }
-        if ratio > FACTOR {
+        if ratio > factor {
             let since = *self.beyond_since.get_or_insert(time);
             if time >= since && time.secs_since(since) >= LASTING_S {
                 return Verdict::Restart;
@@ -191,20 +194,29 @@ mod tests {
         let mut st = Staleness::default();
         // not armed until trusted
         let mut t = feed(&mut st, 0.0, 20.0, 0.05);
-        assert_eq!(st.judge(Some(0.003), false, false, at(t)), Verdict::Fine);
+        assert_eq!(
+            st.judge(Some(0.003), false, false, FACTOR, at(t)),
+            Verdict::Fine
+        );
         assert_eq!(st.ratio(), None);
-        assert_eq!(st.judge(Some(0.003), true, false, at(t)), Verdict::Fine);
+        assert_eq!(
+            st.judge(Some(0.003), true, false, FACTOR, at(t)),
+            Verdict::Fine
+        );
         // the swings before it was armed are not counted
         for _ in 0..30 {
             t = feed(&mut st, t, 1.0, 0.003);
-            assert_eq!(st.judge(Some(0.003), true, false, at(t)), Verdict::Fine);
+            assert_eq!(
+                st.judge(Some(0.003), true, false, FACTOR, at(t)),
+                Verdict::Fine
+            );
         }
         // a change of 5 % of the field: stale within seconds, whatever the
         // fit mixing the two fields predicts, and learnt again LASTING_S on
         let mut verdicts = Vec::new();
         for _ in 0..30 {
             t = feed(&mut st, t, 1.0, 0.05);
-            verdicts.push(st.judge(Some(0.04), true, false, at(t)));
+            verdicts.push(st.judge(Some(0.04), true, false, FACTOR, at(t)));
         }
         let stale = verdicts.iter().position(|v| *v == Verdict::Stale);
         let stale = stale.unwrap_or_else(|| panic!("{verdicts:?}"));
@@ -214,22 +226,34 @@ mod tests {
         // not armed once reset
         st.reset();
         t = feed(&mut st, t, 20.0, 0.05);
-        assert_eq!(st.judge(Some(0.003), false, false, at(t)), Verdict::Fine);
+        assert_eq!(
+            st.judge(Some(0.003), false, false, FACTOR, at(t)),
+            Verdict::Fine
+        );
     }
 
     #[test]
     fn a_fit_just_learnt_is_expected_to_show_its_spread_and_followed_down() {
         let mut st = Staleness::default();
         // trusted while still being refined: its spread is what is expected
-        assert_eq!(st.judge(Some(0.002), true, false, at(0.0)), Verdict::Fine);
+        assert_eq!(
+            st.judge(Some(0.002), true, false, FACTOR, at(0.0)),
+            Verdict::Fine
+        );
         let mut t = feed(&mut st, 0.0, 11.0, 0.012);
-        assert_eq!(st.judge(Some(0.002), true, false, at(t)), Verdict::Fine);
+        assert_eq!(
+            st.judge(Some(0.002), true, false, FACTOR, at(t)),
+            Verdict::Fine
+        );
         let measured = st.expected.unwrap();
         assert!(measured > 0.006, "{measured}");
         // refined: what is expected follows the spread down, to the floor
         for _ in 0..60 {
             t = feed(&mut st, t, 1.0, 0.001);
-            assert_eq!(st.judge(Some(0.002), true, false, at(t)), Verdict::Fine);
+            assert_eq!(
+                st.judge(Some(0.002), true, false, FACTOR, at(t)),
+                Verdict::Fine
+            );
         }
         assert_eq!(st.expected, Some(0.002));
     }
@@ -237,13 +261,19 @@ mod tests {
     #[test]
     fn a_given_calibration_is_expected_to_show_what_it_predicts_from_the_start() {
         let mut st = Staleness::default();
-        assert_eq!(st.judge(Some(0.003), true, true, at(0.0)), Verdict::Fine);
+        assert_eq!(
+            st.judge(Some(0.003), true, true, FACTOR, at(0.0)),
+            Verdict::Fine
+        );
         // a change present from the start is not taken for its spread
         let t = feed(&mut st, 0.0, 11.0, 0.05);
-        assert_eq!(st.judge(Some(0.003), true, true, at(t)), Verdict::Stale);
+        assert_eq!(
+            st.judge(Some(0.003), true, true, FACTOR, at(t)),
+            Verdict::Stale
+        );
         // never under MIN_EXPECTED
         let mut st = Staleness::default();
-        st.judge(Some(0.0), true, true, at(0.0));
+        st.judge(Some(0.0), true, true, FACTOR, at(0.0));
         assert_eq!(st.expected, Some(MIN_EXPECTED));
     }
 }

@@ -636,3 +636,20 @@ fn a_small_lasting_change_unflagged_withdraws_trust_and_is_learnt_again() {
     assert!(learnt_at < 60.0, "learnt again after {learnt_at:.1} s");
     assert_eq!(c.status(), MagStatus::Normal);
 }
+
+#[test]
+fn the_staleness_test_turned_off_leaves_a_small_change_to_the_fit() {
+    let mut c = Calibrator::new(CalibratorConfig {
+        noise_counts: Some(1.0),
+        stale_factor: 0.0,
+        ..cfg(EstimatorKind::Als, 1.0)
+    });
+    for (v, t) in tumble(&Vector3::new(120.0, -80.0, 40.0), 0.0, 600) {
+        c.update(&v, None, t);
+    }
+    let h0 = Vector3::new(145.0, -100.0, 50.0);
+    for (v, t) in tumble(&h0, 60.0, 900) {
+        c.update(&v, None, t);
+    }
+    assert_eq!(c.counters().stale_restarts, 0);
+}

@@ -135,14 +135,15 @@ impl Calibrator {
             return;
         };
         let settings = a.settings;
-        if !self.cfg.serve_fits {
+        let factor = self.cfg.stale_factor;
+        if !self.cfg.serve_fits || factor <= 0.0 {
             return;
         }
         let noise_sq = var.iter().sum::<f64>() / 3.0;
         let expected = self.misfit.map(|m| (m * m + noise_sq).sqrt());
         match self
             .staleness
-            .judge(expected, self.trusted, self.given, time)
+            .judge(expected, self.trusted, self.given, factor, time)
         {
             stale::Verdict::Fine => {}
             stale::Verdict::Restart if self.challenger.is_none() => {
