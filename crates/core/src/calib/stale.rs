@@ -30,6 +30,9 @@ pub const REFRESH: f64 = 2.0;
 /// Seconds the spread must stay beyond [`FACTOR`] before learning starts
 /// again.
 pub const LASTING_S: f64 = 10.0;
+/// Seconds of samples after which the spread of a calibration given or
+/// restored is judged (one just learnt is measured over [`TAU_S`] first).
+pub const MIN_SPAN_S: f64 = 3.0;
 /// The least spread expected, relative: a sensor reported noiseless, with
 /// a perfect fit, still has its quantisation.
 pub const MIN_EXPECTED: f64 = 0.002;
@@ -49,11 +52,17 @@ pub enum Verdict {
 /// the one expected.
 #[derive(Clone, Debug, Default)]
 pub struct Staleness {
+    /// Exponentially weighted sums of `r` and `r²`, and of the weights
+    /// (what the sums are divided by: no sample stands for the time
+    /// before the first).
     mean: f64,
     sq: f64,
+    weight: f64,
     last: Option<Timestamp>,
     /// Seconds of samples measured since the last reset.
     span_s: f64,
+    /// Seconds of samples the spread is judged after.
+    min_span_s: f64,
     expected: Option<f64>,
     /// The spread predicted when the test was armed: what is expected
     /// never falls under it (a fit mixing two fields predicts more).
@@ -73,10 +82,13 @@ impl Staleness {
         let dt = match self.last {
             Some(l) if time >= l => time.secs_since(l).min(1.0),
             _ => {
-                self.mean = r;
-                self.sq = r * r;
+                // the first sample starts the measurement
+                self.mean = 0.0;
+                self.sq = 0.0;
+                self.weight = 0.0;
                 self.span_s = 0.0;
-                0.0
+                self.last = Some(time);
+                return;
             }
         };
         self.last = Some(time);
@@ -84,11 +96,16 @@ impl Staleness {
         let w = dt / TAU_S;
         self.mean += w * (r - self.mean);
         self.sq += w * (r * r - self.sq);
+        self.weight += w * (1.0 - self.weight);
     }
 
-    /// The recent spread, once [`TAU_S`] of samples were measured.
+    /// The recent spread, once enough samples were measured.
     pub fn spread(&self) -> Option<f64> {
-        (self.span_s >= TAU_S).then(|| (self.sq - self.mean * self.mean).max(0.0).sqrt())
+        let enough = self.span_s >= self.min_span_s.max(MIN_SPAN_S) && self.weight > 0.0;
+        enough.then(|| {
+            let (m, sq) = (self.mean / self.weight, self.sq / self.weight);
+            (sq - m * m).max(0.0).sqrt()
+        })
     }
 
     /// The recent spread as a multiple of the expected one, once both
@@ -107,7 +124,8 @@ impl Staleness {
     /// The recent RMS of the relative misfit (how well the calibration in
     /// use predicts the field's magnitude), once measured.
     pub fn rms(&self) -> Option<f64> {
-        (self.span_s >= TAU_S).then(|| self.sq.max(0.0).sqrt())
+        self.spread()?;
+        Some((self.sq / self.weight).max(0.0).sqrt())
     }
 
     /// Once a tick: `predicted` is the spread the calibration in use should
@@ -139,6 +157,7 @@ impl Staleness {
                 self.expected = Some(p);
                 self.floor = p;
                 self.measuring = !given;
+                self.min_span_s = if given { MIN_SPAN_S } else { TAU_S };
             }
             return Verdict::Fine;
         };
