@@ -256,12 +256,14 @@ fn no_sample_is_n_and_wrong_after_any_of_several_lasting_hard_iron_changes() {
 }
 
 #[test]
-fn a_lasting_hard_iron_change_too_small_to_flag_is_learnt_again_within_a_minute() {
+fn a_lasting_hard_iron_change_too_small_to_flag_is_learnt_again_within_two_minutes() {
     use headingd_lab::accuracy::relearn::run_seed;
     use nalgebra::Vector3;
     // 3 to 10 % of the field (480): under the disturbance test's margin,
     // yet up to 17° of heading; without the staleness test the fit took
-    // 8-10 minutes to outweigh the old field, "N" all along
+    // 8-10 minutes to outweigh the old field, "N" all along (the change
+    // must last a minute before it is learnt afresh: what passes, a
+    // bridge or a tunnel, is not)
     let dirs = [
         Vector3::new(180.0, -150.0, 100.0),
         Vector3::new(-100.0, 200.0, -150.0),
@@ -277,7 +279,7 @@ fn a_lasting_hard_iron_change_too_small_to_flag_is_learnt_again_within_a_minute(
                 seen.push((rate_hz, frac, r.after_s, r.bad_n));
                 // "N" while the old calibration was in use only until the
                 // spread has risen (under a second)
-                if r.after_s.is_none_or(|s| s > 60.0) || r.bad_n as f64 > rate_hz {
+                if r.after_s.is_none_or(|s| s > 120.0) || r.bad_n as f64 > rate_hz {
                     bad.push((rate_hz, h0_add, r.bad_n, r.after_s));
                 }
             }

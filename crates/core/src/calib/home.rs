@@ -81,6 +81,7 @@ impl Saved {
         c.detector = super::Detector::expecting(self.dip_deg.or(c.cfg.expected_dip_deg));
         c.staleness.reset();
         c.restart_rms = None;
+        c.stale_stash = None;
     }
 
     /// The calibration it served, if any.

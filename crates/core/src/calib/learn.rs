@@ -94,7 +94,11 @@ impl Calibrator {
         // while a large change from the field at rest lasts, what seems
         // calm may be the change passing through the old magnitude
         let refused = dist != Disturbance::None && gating
-            || self.rest.large_change(self.challenger.is_some());
+            || self.rest.large_change(self.challenger.is_some())
+            // a calibration that no longer explains the field does not
+            // learn what may be passing (a bridge, a tunnel): what lasts
+            // is learnt afresh ([`super::stale`])
+            || self.stale_now && self.restart_rms.is_none();
         match &mut self.engine {
             _ if self.fixed => {}
             Engine::Rls(r) => {

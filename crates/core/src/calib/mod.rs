@@ -152,8 +152,12 @@ pub struct Calibrator {
     /// The calibration in use does not explain the field now: not "N".
     stale_now: bool,
     /// Learning started again: how well the calibration in use predicted
-    /// the field then (relative RMS), which a fit must beat to be served.
+    /// the field then (relative RMS).
     restart_rms: Option<f64>,
+    /// Meanwhile, the estimator and the directions it had seen, put back
+    /// if the calibration in use explains the field again (the change
+    /// went away before a fit of the new samples replaced it).
+    stale_stash: Option<Box<(Engine, Coverage)>>,
 }
 
 pub use rest::{LARGE_CHANGE, REST_KNOWN_S, REST_REF_S, STILL_TURN_DEG, STILL_VECTOR_DEG};
@@ -233,6 +237,7 @@ impl Calibrator {
             staleness: stale::Staleness::default(),
             stale_now: false,
             restart_rms: None,
+            stale_stash: None,
         }
     }
 

@@ -12,9 +12,12 @@
 //! sensor's noise and the misfit its fit left), taken while it is trusted
 //! and explains the field, and measures the spread of the last seconds
 //! ([`TAU_S`]). Beyond [`FACTOR`] times what it should be, the calibration
-//! is not `N`; lasting [`LASTING_S`], learning starts again from the
-//! samples that follow, the calibration in use served until a fit of them
-//! is as precise as `N` asks and predicts the field better.
+//! is not `N` and learns nothing (what passes, a bridge or a tunnel, must
+//! not be learnt); lasting [`LASTING_S`], learning starts again from the
+//! samples that follow, what was learnt kept aside, the calibration in use
+//! served until a fit of the new samples is as precise as `N` asks and
+//! predicts the field better. If the calibration in use explains the field
+//! again first, what it had learnt is put back.
 
 use crate::time::Timestamp;
 
@@ -28,8 +31,9 @@ pub const FACTOR: f64 = 3.0;
 /// multiple of it (the fit refined, the sensor warmed).
 pub const REFRESH: f64 = 2.0;
 /// Seconds the spread must stay beyond [`FACTOR`] before learning starts
-/// again.
-pub const LASTING_S: f64 = 10.0;
+/// again: longer than what passes (a bridge, a tunnel; a step of the
+/// field's magnitude holds the spread up for about 45 s).
+pub const LASTING_S: f64 = 60.0;
 /// Seconds of samples after which the spread of a calibration given or
 /// restored is judged (one just learnt is measured over [`TAU_S`] first).
 pub const MIN_SPAN_S: f64 = 3.0;
@@ -233,7 +237,7 @@ mod tests {
         // a change of 5 % of the field: stale within seconds, whatever the
         // fit mixing the two fields predicts, and learnt again LASTING_S on
         let mut verdicts = Vec::new();
-        for _ in 0..30 {
+        for _ in 0..(LASTING_S as usize + 20) {
             t = feed(&mut st, t, 1.0, 0.05);
             verdicts.push(st.judge(Some(0.04), true, false, FACTOR, at(t)));
         }

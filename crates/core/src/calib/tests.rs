@@ -613,7 +613,7 @@ fn a_small_lasting_change_unflagged_withdraws_trust_and_is_learnt_again() {
     };
     assert!(off(&old) > 0.04, "{}", off(&old));
     let (mut flagged, mut stale_normal, mut learnt_at) = (0, 0, None);
-    for (v, t) in tumble(&h0, 60.0, 900) {
+    for (v, t) in tumble(&h0, 60.0, 1500) {
         c.update(&v, None, t);
         flagged += usize::from(matches!(c.status(), MagStatus::Low | MagStatus::High));
         let cal = c.current().unwrap();
@@ -633,7 +633,12 @@ fn a_small_lasting_change_unflagged_withdraws_trust_and_is_learnt_again() {
         "{stale_normal} samples N with the old calibration"
     );
     let learnt_at = learnt_at.expect("learnt again");
-    assert!(learnt_at < 60.0, "learnt again after {learnt_at:.1} s");
+    // the change must have lasted stale::LASTING_S, then a fit of the new
+    // samples replaces the calibration
+    assert!(
+        learnt_at < stale::LASTING_S + 60.0,
+        "learnt again after {learnt_at:.1} s"
+    );
     assert_eq!(c.status(), MagStatus::Normal);
 }
 
@@ -652,4 +657,36 @@ fn the_staleness_test_turned_off_leaves_a_small_change_to_the_fit() {
         c.update(&v, None, t);
     }
     assert_eq!(c.counters().stale_restarts, 0);
+}
+
+#[test]
+fn a_passing_change_too_small_to_flag_leaves_the_calibration_as_it_was() {
+    let (mut c, old) = relearning_calibrator();
+    let h0 = Vector3::new(120.0, -80.0, 40.0);
+    // 40 s of a field 6 % stronger (a bridge, a tunnel), then the field again
+    let mut t0 = 60.0;
+    for (v, t) in tumble(&h0, t0, 400) {
+        c.update(&((v - h0) * 1.06 + h0), None, t);
+    }
+    t0 += 40.0;
+    let mut at_end = Vec::new();
+    for (v, t) in tumble(&h0, t0, 1500) {
+        c.update(&v, None, t);
+        if t.as_secs_f64() > t0 + 140.0 {
+            at_end.push(c.status());
+        }
+    }
+    // the calibration is the one learnt before it (nothing of the change
+    // learnt), and trusted again
+    let cal = c.current().unwrap();
+    let probes: Vec<_> = spiral(20).map(|u| u * 500.0 + h0).collect();
+    assert!(
+        cal.max_direction_change_deg(&old, &probes) < 0.5,
+        "{cal:?} vs {old:?}"
+    );
+    assert!(
+        at_end.len() > 50 && at_end.iter().all(|s| *s == MagStatus::Normal),
+        "{at_end:?} {:?}",
+        c.counters()
+    );
 }

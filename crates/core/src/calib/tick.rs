@@ -9,7 +9,7 @@ use super::rules::{
     determined_fit, judge_rls, offset_within_field, predicts_better, trusted_als, CLEARLY_BETTER,
     WIDE_COVERAGE,
 };
-use super::{coverage, home, stale, Calibrator, Engine, MIN_POINTS};
+use super::{coverage, home, relearn, stale, Calibrator, Engine, MIN_POINTS};
 use crate::time::Timestamp;
 use nalgebra::Vector3;
 
@@ -51,11 +51,22 @@ impl Calibrator {
                             && match self.restart_rms {
                                 // learning started again: a fit replaces
                                 // the calibration in use once it is as
-                                // precise as "N" asks and predicts the
-                                // field better
-                                Some(in_use) => {
+                                // precise as "N" asks, its samples cover
+                                // a re-learnt calibration's share of the
+                                // directions, and it predicts the field
+                                // better than the calibration in use,
+                                // which still does not explain it
+                                Some(_) => {
                                     2.0 * s.sigma_deg <= self.cfg.n_bound_deg
-                                        && predicts_better(a.predictors.rms(s.stage), Some(in_use))
+                                        && predicts_better(
+                                            a.predictors.rms(s.stage),
+                                            self.staleness.rms(),
+                                        )
+                                        && self.staleness.beyond(self.cfg.stale_factor)
+                                        && self
+                                            .coverage
+                                            .fraction(|h| s.calibration.apply(&(h * scale)))
+                                            >= relearn::MIN_COVERAGE
                                 }
                                 None => {
                                     self.determined
@@ -72,7 +83,12 @@ impl Calibrator {
                             (spread, a.predictors.rms(s.stage)),
                             (Some(st), Some(f)) if st >= CLEARLY_BETTER * f
                         );
-                        self.restart_rms = None;
+                        if self.restart_rms.take().is_some() {
+                            // the new samples' calibration replaces the
+                            // one that no longer explained the field
+                            self.stale_stash = None;
+                            self.forget_served();
+                        }
                         self.serve_determined(&s, clearly_better, raw, scale);
                     }
                     // what the data do not determine is not served: the
@@ -141,17 +157,41 @@ impl Calibrator {
         }
         let noise_sq = var.iter().sum::<f64>() / 3.0;
         let expected = self.misfit.map(|m| (m * m + noise_sq).sqrt());
-        match self
+        let verdict = self
             .staleness
-            .judge(expected, self.trusted, self.given, factor, time)
-        {
+            .judge(expected, self.trusted, self.given, factor, time);
+        if self.restart_rms.is_some() {
+            if self.staleness.ratio().is_some_and(|x| x <= stale::REFRESH) {
+                // the calibration in use explains the field again before a
+                // fit of the new samples replaced it: the change went away
+                // (a bridge, a tunnel), and what was learned before it is
+                // put back
+                if let Some(stash) = self.stale_stash.take() {
+                    (self.engine, self.coverage) = *stash;
+                    self.coverage_points = 0;
+                    self.learned_at_tick = self.counters.learned;
+                }
+                self.restart_rms = None;
+            } else {
+                self.stale_now = true;
+            }
+            return;
+        }
+        match verdict {
             stale::Verdict::Fine => {}
             stale::Verdict::Restart if self.challenger.is_none() => {
                 // what was learned mixes the field that was with the one
                 // that is: learn from here, serving the calibration in use
-                // (the prior of the fits to come) until one is determined
+                // (the prior of the fits to come) until a fit of the new
+                // samples replaces it; what was learned is kept aside
                 self.restart_rms = self.staleness.rms();
-                self.learn_afresh(StagedAls::new(settings), super::Coverage::default());
+                let fresh = Engine::Als(StagedAls::new(settings));
+                let old = std::mem::replace(&mut self.engine, fresh);
+                let seen = std::mem::take(&mut self.coverage);
+                self.stale_stash = Some(Box::new((old, seen)));
+                self.coverage_points = 0;
+                self.learned_at_tick = self.counters.learned;
+                self.stale_now = true;
                 self.counters.stale_restarts += 1;
             }
             stale::Verdict::Stale | stale::Verdict::Restart => self.stale_now = true,
@@ -233,26 +273,32 @@ impl Calibrator {
         self.adopt(&s);
         self.determined = true;
         self.restart_rms = None;
+        self.stale_stash = None;
         self.detector = Detector::expecting(self.cfg.expected_dip_deg);
         self.turning.forget();
         self.counters.relearned += 1;
     }
 
-    /// Continues from `als` and the directions `coverage` has seen, the
-    /// calibration in use kept but no longer trusted, nor taken as given
-    /// (what it flags may be its own error), nor weighed against the
-    /// stand-in; what was measured against it starts again.
+    /// Continues from `als` and the directions `coverage` has seen (a
+    /// challenger's), forgetting what was judged of the calibration in use.
     fn learn_afresh(&mut self, als: StagedAls, coverage: super::Coverage) {
         self.engine = Engine::Als(als);
         self.coverage = coverage;
         self.coverage_points = 0;
+        self.learned_at_tick = self.counters.learned;
+        self.forget_served();
+    }
+
+    /// What was judged of the calibration served is forgotten, for
+    /// another that replaces it: not trusted, nor taken as given (what it
+    /// flags may be its own error), nor weighed against the stand-in.
+    fn forget_served(&mut self) {
         self.stand_in_out_of_play();
         self.given = false;
         self.trusted = false;
         self.misfit_sq = None;
         self.misfit_mean = None;
         self.history.clear();
-        self.learned_at_tick = self.counters.learned;
         self.staleness.reset();
     }
 }
