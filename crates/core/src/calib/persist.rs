@@ -17,6 +17,13 @@ impl Calibrator {
             h.saved().clone().restore(&mut kept);
             return kept.snapshot(device, time);
         }
+        // learning started again after the calibration in use stopped
+        // explaining the field: what is saved with it is what it was learnt
+        // from (the new samples' estimator is rebuilt should the change last)
+        let (engine, coverage) = match &self.stale_stash {
+            Some(stash) => (&stash.0, &stash.1),
+            None => (&self.engine, &self.coverage),
+        };
         Some(state::CalState {
             format: state::FORMAT,
             estimator: self.cfg.estimator,
@@ -31,12 +38,12 @@ impl Calibrator {
             sigma_fit_deg: self.sigma_fit_deg.filter(|s| s.is_finite()),
             misfit: self.misfit.filter(|m| m.is_finite()),
             trusted: self.trusted,
-            engine: match &self.engine {
+            engine: match engine {
                 Engine::Rls(r) => state::EngineState::of_rls(r),
                 Engine::Als(a) => state::EngineState::Als(a.clone()),
                 Engine::Fixed => state::EngineState::Fixed,
             },
-            cells: self.coverage.to_rows(),
+            cells: coverage.to_rows(),
             noise: self.noise.clone(),
             detector: self.detector.clone(),
             gyro_bias_dps: None,

@@ -690,3 +690,32 @@ fn a_passing_change_too_small_to_flag_leaves_the_calibration_as_it_was() {
         c.counters()
     );
 }
+
+#[test]
+fn while_learning_again_the_state_saved_is_what_the_calibration_in_use_was_learnt_from() {
+    let (mut c, _) = relearning_calibrator();
+    let before = match c.snapshot("d", Timestamp(0)).unwrap().engine {
+        state::EngineState::Als(a) => a.moments.weight,
+        _ => panic!("als"),
+    };
+    let h0 = Vector3::new(145.0, -100.0, 50.0);
+    let mut saved = None;
+    for (v, t) in tumble(&h0, 60.0, 1500) {
+        c.update(&v, None, t);
+        if c.counters().stale_restarts == 1 && c.restart_rms.is_some() {
+            saved = c.snapshot("d", t);
+            break;
+        }
+    }
+    let saved = saved.expect("learning started again");
+    // the estimator kept aside, not the fresh one (nothing learnt while stale)
+    let state::EngineState::Als(a) = saved.engine else {
+        panic!("als")
+    };
+    assert!(
+        a.moments.weight >= before,
+        "{} < {before}",
+        a.moments.weight
+    );
+    assert!(!saved.trusted);
+}

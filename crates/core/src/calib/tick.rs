@@ -191,6 +191,7 @@ impl Calibrator {
                 self.stale_stash = Some(Box::new((old, seen)));
                 self.coverage_points = 0;
                 self.learned_at_tick = self.counters.learned;
+                self.trusted = false;
                 self.stale_now = true;
                 self.counters.stale_restarts += 1;
             }
