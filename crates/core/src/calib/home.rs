@@ -79,9 +79,7 @@ impl Saved {
         c.given = self.given;
         c.trusted = self.trusted;
         c.detector = super::Detector::expecting(self.dip_deg.or(c.cfg.expected_dip_deg));
-        c.staleness.reset();
-        c.restart_rms = None;
-        c.stale_stash = None;
+        c.forget_stale();
     }
 
     /// The calibration it served, if any.

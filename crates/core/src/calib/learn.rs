@@ -98,7 +98,7 @@ impl Calibrator {
             // a calibration that no longer explains the field does not
             // learn what may be passing (a bridge, a tunnel): what lasts
             // is learnt afresh ([`super::stale`])
-            || self.stale_now && self.restart_rms.is_none();
+            || self.stale_now && !self.learning_afresh();
         match &mut self.engine {
             _ if self.fixed => {}
             Engine::Rls(r) => {

@@ -151,12 +151,10 @@ pub struct Calibrator {
     staleness: stale::Staleness,
     /// The calibration in use does not explain the field now: not "N".
     stale_now: bool,
-    /// Learning started again: how well the calibration in use predicted
-    /// the field then (relative RMS).
-    restart_rms: Option<f64>,
-    /// Meanwhile, the estimator and the directions it had seen, put back
-    /// if the calibration in use explains the field again (the change
-    /// went away before a fit of the new samples replaced it).
+    /// Learning started again because the calibration in use stopped
+    /// explaining the field: the estimator and the directions it had seen,
+    /// put back if it explains the field again (the change went away
+    /// before a fit of the new samples replaced it).
     stale_stash: Option<Box<(Engine, Coverage)>>,
 }
 
@@ -236,7 +234,6 @@ impl Calibrator {
             turning: turning::Turning::default(),
             staleness: stale::Staleness::default(),
             stale_now: false,
-            restart_rms: None,
             stale_stash: None,
         }
     }
@@ -244,6 +241,7 @@ impl Calibrator {
     /// Uses `cal` from now on as a known calibration: trusted ("N" unless
     /// disturbed), never re-learned. For data calibrated elsewhere.
     pub fn fix(&mut self, cal: Calibration) {
+        self.forget_stale();
         self.current = Some(cal);
         self.trusted = true;
         self.determined = true;
@@ -259,6 +257,21 @@ impl Calibrator {
         if step_deg.iter().all(|v| v.is_finite()) && self.scale.is_some() {
             self.rest.turned(step_deg);
         }
+    }
+
+    /// Learning started again because the calibration in use stopped
+    /// explaining the field, and no fit of the new samples has replaced it
+    /// yet ([`stale`]).
+    pub fn learning_afresh(&self) -> bool {
+        self.stale_stash.is_some()
+    }
+
+    /// What the staleness test measured of the calibration in use, and the
+    /// learning it set aside, is dropped: another calibration is in use.
+    fn forget_stale(&mut self) {
+        self.staleness.reset();
+        self.stale_stash = None;
+        self.stale_now = false;
     }
 
     /// The estimator configured.

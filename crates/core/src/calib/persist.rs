@@ -131,6 +131,7 @@ impl Calibrator {
         self.misfit = st.misfit;
         self.determined = current.is_some();
         self.stand_in_out_of_play();
+        self.forget_stale();
         self.given = current.is_some();
         self.trusted = st.trusted;
         self.coverage = Coverage::from_rows(&st.cells);

@@ -80,7 +80,8 @@ impl Staleness {
     /// Adds a sample judged undisturbed: `r` is its calibrated magnitude's
     /// relative misfit, |B| / F − 1.
     pub fn observe(&mut self, r: f64, time: Timestamp) {
-        if !r.is_finite() {
+        // unarmed, nothing is measured (arming starts the measurement)
+        if !r.is_finite() || self.expected.is_none() {
             return;
         }
         let dt = match self.last {
@@ -115,7 +116,8 @@ impl Staleness {
     /// The recent spread as a multiple of the expected one, once both
     /// are known.
     pub fn ratio(&self) -> Option<f64> {
-        Some(self.spread()? / self.expected?)
+        let expected = self.expected?;
+        Some(self.spread()? / expected)
     }
 
     /// Whether the recent spread is now beyond `factor` times what is

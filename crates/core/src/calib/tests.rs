@@ -702,7 +702,7 @@ fn while_learning_again_the_state_saved_is_what_the_calibration_in_use_was_learn
     let mut saved = None;
     for (v, t) in tumble(&h0, 60.0, 1500) {
         c.update(&v, None, t);
-        if c.counters().stale_restarts == 1 && c.restart_rms.is_some() {
+        if c.counters().stale_restarts == 1 && c.learning_afresh() {
             saved = c.snapshot("d", t);
             break;
         }

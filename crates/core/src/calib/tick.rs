@@ -48,30 +48,26 @@ impl Calibrator {
                 match a.solve(&var, scale, field, &prior, &self.up, raw) {
                     Some(s)
                         if determined_fit(&s, self.cfg.n_bound_deg)
-                            && match self.restart_rms {
-                                // learning started again: a fit replaces
-                                // the calibration in use once it is as
-                                // precise as "N" asks, its samples cover
-                                // a re-learnt calibration's share of the
-                                // directions, and it predicts the field
-                                // better than the calibration in use,
-                                // which still does not explain it
-                                Some(_) => {
-                                    2.0 * s.sigma_deg <= self.cfg.n_bound_deg
-                                        && predicts_better(
-                                            a.predictors.rms(s.stage),
-                                            self.staleness.rms(),
-                                        )
-                                        && self.staleness.beyond(self.cfg.stale_factor)
-                                        && self
-                                            .coverage
-                                            .fraction(|h| s.calibration.apply(&(h * scale)))
-                                            >= relearn::MIN_COVERAGE
-                                }
-                                None => {
-                                    self.determined
-                                        || predicts_better(a.predictors.rms(s.stage), spread)
-                                }
+                            // learning started again: a fit replaces the
+                            // calibration in use once it is as precise as
+                            // "N" asks, its samples cover a re-learnt
+                            // calibration's share of the directions, and it
+                            // predicts the field better than the calibration
+                            // in use, which still does not explain it
+                            && if self.stale_stash.is_some() {
+                                2.0 * s.sigma_deg <= self.cfg.n_bound_deg
+                                    && predicts_better(
+                                        a.predictors.rms(s.stage),
+                                        self.staleness.rms(),
+                                    )
+                                    && self.staleness.beyond(self.cfg.stale_factor)
+                                    && self
+                                        .coverage
+                                        .fraction(|h| s.calibration.apply(&(h * scale)))
+                                        >= relearn::MIN_COVERAGE
+                            } else {
+                                self.determined
+                                    || predicts_better(a.predictors.rms(s.stage), spread)
                             }
                             && (offset_within_field(&s.calibration, field)
                                 || self
@@ -83,10 +79,9 @@ impl Calibrator {
                             (spread, a.predictors.rms(s.stage)),
                             (Some(st), Some(f)) if st >= CLEARLY_BETTER * f
                         );
-                        if self.restart_rms.take().is_some() {
+                        if self.learning_afresh() {
                             // the new samples' calibration replaces the
                             // one that no longer explained the field
-                            self.stale_stash = None;
                             self.forget_served();
                         }
                         self.serve_determined(&s, clearly_better, raw, scale);
@@ -124,7 +119,7 @@ impl Calibrator {
             Engine::Rls(_) => judge_rls(&self.cfg, &self.quality()),
             // learning started again: the calibration in use no longer
             // explains the field
-            Engine::Als(_) if self.restart_rms.is_some() => false,
+            Engine::Als(_) if self.learning_afresh() => false,
             Engine::Als(_) => {
                 self.determined
                     && trusted_als(self.sigma_deg, self.sigma_fit_deg, &self.cfg, self.trusted)
@@ -160,7 +155,7 @@ impl Calibrator {
         let verdict = self
             .staleness
             .judge(expected, self.trusted, self.given, factor, time);
-        if self.restart_rms.is_some() {
+        if self.learning_afresh() {
             if self.staleness.ratio().is_some_and(|x| x <= stale::REFRESH) {
                 // the calibration in use explains the field again before a
                 // fit of the new samples replaced it: the change went away
@@ -171,7 +166,6 @@ impl Calibrator {
                     self.coverage_points = 0;
                     self.learned_at_tick = self.counters.learned;
                 }
-                self.restart_rms = None;
             } else {
                 self.stale_now = true;
             }
@@ -184,7 +178,6 @@ impl Calibrator {
                 // that is: learn from here, serving the calibration in use
                 // (the prior of the fits to come) until a fit of the new
                 // samples replaces it; what was learned is kept aside
-                self.restart_rms = self.staleness.rms();
                 let fresh = Engine::Als(StagedAls::new(settings));
                 let old = std::mem::replace(&mut self.engine, fresh);
                 let seen = std::mem::take(&mut self.coverage);
@@ -273,8 +266,6 @@ impl Calibrator {
         self.previous = self.current;
         self.adopt(&s);
         self.determined = true;
-        self.restart_rms = None;
-        self.stale_stash = None;
         self.detector = Detector::expecting(self.cfg.expected_dip_deg);
         self.turning.forget();
         self.counters.relearned += 1;
@@ -292,7 +283,8 @@ impl Calibrator {
 
     /// What was judged of the calibration served is forgotten, for
     /// another that replaces it: not trusted, nor taken as given (what it
-    /// flags may be its own error), nor weighed against the stand-in.
+    /// flags may be its own error), nor weighed against the stand-in, nor
+    /// found stale.
     fn forget_served(&mut self) {
         self.stand_in_out_of_play();
         self.given = false;
@@ -300,6 +292,6 @@ impl Calibrator {
         self.misfit_sq = None;
         self.misfit_mean = None;
         self.history.clear();
-        self.staleness.reset();
+        self.forget_stale();
     }
 }
