@@ -32,7 +32,7 @@ pub const FACTOR: f64 = 3.0;
 pub const REFRESH: f64 = 2.0;
 /// Seconds the spread must stay beyond [`FACTOR`] before learning starts
 /// again: longer than what passes (a bridge, a tunnel; a step of the
-/// field's magnitude holds the spread up for about 45 s).
+/// field's magnitude holds the spread up for tens of seconds).
 pub const LASTING_S: f64 = 60.0;
 /// Seconds of samples after which the spread of a calibration given or
 /// restored is judged (one just learnt is measured over [`TAU_S`] first).
