@@ -10,6 +10,7 @@ mod align;
 mod attitude;
 mod baud_auto;
 mod broad;
+mod broad_bundled;
 mod broad_real;
 mod calibration;
 mod capture;
