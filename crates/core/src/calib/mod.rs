@@ -49,7 +49,7 @@ use disturbance::{Detector, Disturbance, DisturbanceConfig};
 use learn::Seen;
 pub use model::Calibration;
 use nalgebra::Vector3;
-use noise::NoiseEstimator;
+use noise::{NoiseEstimator, SamplePeriod};
 use rls::PaperRls;
 pub use rules::{
     determined_fit, judge_rls, offset_within_field, plausible, plausible_shape, predicts_better,
@@ -121,6 +121,8 @@ pub struct Calibrator {
     /// learned is known from the start, and the disturbance test runs.
     given: bool,
     noise: NoiseEstimator,
+    /// The module's sample period, for the noise estimate's memory.
+    period: SamplePeriod,
     detector: Detector,
     /// The calibration met its rule at the last tick.
     trusted: bool,
@@ -219,6 +221,7 @@ impl Calibrator {
             contradictions: 0,
             given: determined,
             noise: NoiseEstimator::default(),
+            period: SamplePeriod::default(),
             detector: Detector::expecting(expected_dip),
             trusted: false,
             status: MagStatus::Calibrating,
@@ -305,7 +308,8 @@ impl Calibrator {
             self.current = self.cfg.prior;
         }
         let slow = SLOW_FRACTION * self.scale.unwrap_or(raw.norm());
-        self.noise.update(raw, slow);
+        self.period.observe(time);
+        self.noise.update(raw, slow, self.period.window());
         if let Some(a) = accel_g.filter(|a| a.iter().all(|v| v.is_finite()) && a.norm() > 0.1) {
             self.up = *a;
         }

@@ -6,12 +6,19 @@
 //! moves" is judged on earlier samples (`h[k-3] - h[k-5]` under
 //! `slow_counts`) whose noise is independent of the difference being used:
 //! judging on the same samples would keep the quiet ones and bias the
-//! estimate low. A spike far outside the current estimate is skipped. The estimate is a running mean that turns into an
-//! exponential average after `WINDOW` samples.
+//! estimate low. A spike far outside the current estimate is skipped. The
+//! estimate is a running mean that turns into an exponential average over
+//! [`WINDOW_S`] of samples at the module's rate ([`SamplePeriod`]), never
+//! fewer than [`WINDOW`]: the sensor's noise is the same whatever the rate,
+//! so its memory is a time, not a count.
 
+use crate::time::Timestamp;
 use nalgebra::Vector3;
 
-const WINDOW: f64 = 300.0;
+/// The least memory of the estimate, samples (30 s at 10 Hz).
+pub const WINDOW: f64 = 300.0;
+/// The estimate's memory, seconds of samples at the module's rate.
+pub const WINDOW_S: f64 = 30.0;
 /// Samples before the estimate is offered.
 pub const MIN_SAMPLES: u64 = 30;
 
@@ -26,8 +33,9 @@ pub struct NoiseEstimator {
 
 impl NoiseEstimator {
     /// Takes one raw sample (counts); `slow_counts` is the largest change
-    /// between samples that still counts as "not moving".
-    pub fn update(&mut self, h: &Vector3<f64>, slow_counts: f64) {
+    /// between samples that still counts as "not moving", `window` the
+    /// estimate's memory in samples ([`SamplePeriod::window`]).
+    pub fn update(&mut self, h: &Vector3<f64>, slow_counts: f64, window: f64) {
         // newest first, six kept: shifted in place once full (a fixed-size
         // move instead of a call to shift the vector's front)
         if self.prev.len() >= 6 {
@@ -50,7 +58,7 @@ impl NoiseEstimator {
             return;
         }
         self.n += 1;
-        let w = 1.0 / (self.n as f64).min(WINDOW);
+        let w = 1.0 / (self.n as f64).min(window);
         for i in 0..3 {
             self.var[i] += w * (d2[i] * d2[i] / 6.0 - self.var[i]);
         }
@@ -64,6 +72,40 @@ impl NoiseEstimator {
     /// Samples seen.
     pub fn samples(&self) -> u64 {
         self.n
+    }
+}
+
+/// The module's sample period, measured from the times of consecutive
+/// samples (an exponential average; gaps and steps back are left out).
+#[derive(Clone, Debug, Default)]
+pub struct SamplePeriod {
+    last: Option<Timestamp>,
+    period_s: Option<f64>,
+}
+
+/// Weight of the newest step in the period's average.
+const PERIOD_WEIGHT: f64 = 0.01;
+
+impl SamplePeriod {
+    /// Notes a sample taken at `time`.
+    pub fn observe(&mut self, time: Timestamp) {
+        if let Some(last) = self.last.filter(|&l| time > l) {
+            let dt = time.secs_since(last);
+            if dt <= 1.0 {
+                let p = self.period_s.get_or_insert(dt);
+                *p += PERIOD_WEIGHT * (dt - *p);
+            }
+        }
+        self.last = Some(time);
+    }
+
+    /// [`WINDOW_S`] in whole samples at the measured period, at least
+    /// [`WINDOW`].
+    pub fn window(&self) -> f64 {
+        match self.period_s {
+            Some(p) if p > 0.0 => (WINDOW_S / p).round().max(WINDOW),
+            _ => WINDOW,
+        }
     }
 }
 
@@ -82,7 +124,7 @@ mod tests {
             };
             let mut expected = e.prev.clone();
             for k in 100..110 {
-                e.update(&v(k), 1.0);
+                e.update(&v(k), 1.0, WINDOW);
                 expected.insert(0, v(k));
                 expected.truncate(6);
                 assert_eq!(e.prev, expected, "{start} {k}");
@@ -104,7 +146,7 @@ mod tests {
             };
             let moving = Vector3::new(3000.0 * turn.cos(), 3000.0 * turn.sin(), 0.0);
             let n = Vector3::new(rng.normal(), rng.normal(), rng.normal()) * 10.0;
-            e.update(&(base + moving + n), 100.0);
+            e.update(&(base + moving + n), 100.0, WINDOW);
         }
         let v = e.variance().unwrap();
         for (i, vi) in v.iter().enumerate() {
@@ -115,5 +157,47 @@ mod tests {
             "turning samples were used: {}",
             e.samples()
         );
+    }
+
+    #[test]
+    fn the_memory_is_thirty_seconds_of_samples_at_the_measured_rate() {
+        let window_at = |rate_hz: f64| {
+            let mut p = SamplePeriod::default();
+            for k in 0..1000 {
+                p.observe(Timestamp::from_secs_f64(k as f64 / rate_hz));
+            }
+            p.window()
+        };
+        assert_eq!(window_at(10.0), 300.0, "10 Hz keeps its 300 samples");
+        assert_eq!(window_at(1.0), WINDOW, "never under 300 samples");
+        assert_eq!(window_at(285.714), 8571.0);
+        assert_eq!(SamplePeriod::default().window(), WINDOW, "before a period");
+        // a gap and a step back are not periods
+        let mut p = SamplePeriod::default();
+        for t in [0.0, 0.005, 0.010, 5.0, 5.005, 1.0, 1.005] {
+            p.observe(Timestamp::from_secs_f64(t));
+        }
+        assert_eq!(p.window(), 6000.0);
+    }
+
+    #[test]
+    fn two_seconds_of_a_noisier_field_barely_move_the_estimate_at_200_hz() {
+        // a hand-held or vibrating module passes for "still" between
+        // samples at a high rate: with a memory of 300 samples the estimate
+        // followed two seconds of it; with thirty seconds' it does not
+        let run = |window: f64| {
+            let mut rng = Rng::new(3);
+            let mut e = NoiseEstimator::default();
+            let base = Vector3::new(1000.0, -2000.0, 3000.0);
+            for k in 0..8000 {
+                let sigma = if k >= 7600 { 20.0 } else { 10.0 };
+                let n = Vector3::new(rng.normal(), rng.normal(), rng.normal()) * sigma;
+                e.update(&(base + n), 1000.0, window);
+            }
+            e.variance().unwrap()[0].sqrt()
+        };
+        let (short, long) = (run(WINDOW), run(6000.0));
+        assert!(short > 15.0, "300 samples: σ {short:.2}");
+        assert!(long < 11.5, "6000 samples: σ {long:.2}");
     }
 }
