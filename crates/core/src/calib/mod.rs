@@ -309,7 +309,7 @@ impl Calibrator {
         }
         let slow = SLOW_FRACTION * self.scale.unwrap_or(raw.norm());
         self.period.observe(time);
-        self.noise.update(raw, slow, self.period.window());
+        self.noise.update(raw, slow, &self.period);
         if let Some(a) = accel_g.filter(|a| a.iter().all(|v| v.is_finite()) && a.norm() > 0.1) {
             self.up = *a;
         }

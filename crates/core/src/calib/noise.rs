@@ -33,9 +33,10 @@ pub struct NoiseEstimator {
 
 impl NoiseEstimator {
     /// Takes one raw sample (counts); `slow_counts` is the largest change
-    /// between samples that still counts as "not moving", `window` the
-    /// estimate's memory in samples ([`SamplePeriod::window`]).
-    pub fn update(&mut self, h: &Vector3<f64>, slow_counts: f64, window: f64) {
+    /// between samples that still counts as "not moving", `period` the
+    /// module's, which sets the estimate's memory ([`SamplePeriod::window`],
+    /// worked out only for a sample that is used).
+    pub fn update(&mut self, h: &Vector3<f64>, slow_counts: f64, period: &SamplePeriod) {
         // newest first, six kept: shifted in place once full (a fixed-size
         // move instead of a call to shift the vector's front)
         if self.prev.len() >= 6 {
@@ -58,7 +59,7 @@ impl NoiseEstimator {
             return;
         }
         self.n += 1;
-        let w = 1.0 / (self.n as f64).min(window);
+        let w = 1.0 / (self.n as f64).min(period.window());
         for i in 0..3 {
             self.var[i] += w * (d2[i] * d2[i] / 6.0 - self.var[i]);
         }
@@ -124,7 +125,7 @@ mod tests {
             };
             let mut expected = e.prev.clone();
             for k in 100..110 {
-                e.update(&v(k), 1.0, WINDOW);
+                e.update(&v(k), 1.0, &SamplePeriod::default());
                 expected.insert(0, v(k));
                 expected.truncate(6);
                 assert_eq!(e.prev, expected, "{start} {k}");
@@ -146,7 +147,7 @@ mod tests {
             };
             let moving = Vector3::new(3000.0 * turn.cos(), 3000.0 * turn.sin(), 0.0);
             let n = Vector3::new(rng.normal(), rng.normal(), rng.normal()) * 10.0;
-            e.update(&(base + moving + n), 100.0, WINDOW);
+            e.update(&(base + moving + n), 100.0, &SamplePeriod::default());
         }
         let v = e.variance().unwrap();
         for (i, vi) in v.iter().enumerate() {
@@ -185,19 +186,23 @@ mod tests {
         // a hand-held or vibrating module passes for "still" between
         // samples at a high rate: with a memory of 300 samples the estimate
         // followed two seconds of it; with thirty seconds' it does not
-        let run = |window: f64| {
+        let run = |rate_hz: f64| {
+            let mut period = SamplePeriod::default();
+            for k in 0..2 {
+                period.observe(Timestamp::from_secs_f64(k as f64 / rate_hz));
+            }
             let mut rng = Rng::new(3);
             let mut e = NoiseEstimator::default();
             let base = Vector3::new(1000.0, -2000.0, 3000.0);
             for k in 0..8000 {
                 let sigma = if k >= 7600 { 20.0 } else { 10.0 };
                 let n = Vector3::new(rng.normal(), rng.normal(), rng.normal()) * sigma;
-                e.update(&(base + n), 1000.0, window);
+                e.update(&(base + n), 1000.0, &period);
             }
             e.variance().unwrap()[0].sqrt()
         };
-        let (short, long) = (run(WINDOW), run(6000.0));
-        assert!(short > 15.0, "300 samples: σ {short:.2}");
-        assert!(long < 11.5, "6000 samples: σ {long:.2}");
+        let (short, long) = (run(10.0), run(200.0));
+        assert!(short > 15.0, "10 Hz, 300 samples: σ {short:.2}");
+        assert!(long < 11.5, "200 Hz, 6000 samples: σ {long:.2}");
     }
 }
