@@ -146,3 +146,35 @@ fn bundled_magnet_riding_on_the_module_is_flagged_from_a_cold_start() {
     let m = cold(&t);
     assert!(m.heading_rmse_deg <= 4.0, "heading RMSE {m:?}");
 }
+
+#[test]
+fn bundled_trials_averaged_to_95_and_29_hz_keep_the_magnet_flagged_and_the_heading() {
+    // a module 3 or 10 times slower, with an output filter over its period
+    for k in [3, 10] {
+        let magnet = bundled(MAGNET).decimated(k);
+        let row = trial_status(&magnet, &defaults());
+        assert!(
+            row.off_flagged as f64 >= 0.95 * row.off as f64,
+            "every {k} rows: {} of {} samples >15 % off flagged L/P",
+            row.off_flagged,
+            row.off
+        );
+        let m = cold(&magnet);
+        assert!(m.heading_rmse_deg <= 4.0, "every {k} rows: magnet {m:?}");
+        for name in [CALM, CAP] {
+            let t = bundled(name).decimated(k);
+            let (ours, none) = (cold(&t), uncorrected(&t));
+            assert!(
+                ours.heading_rmse_deg <= none.heading_rmse_deg + 0.3,
+                "every {k} rows, {name}: cold {:.2}° against no correction {:.2}°",
+                ours.heading_rmse_deg,
+                none.heading_rmse_deg
+            );
+            let (within, n) = n_within(&trial_status(&t, &defaults()), 5.0);
+            assert_eq!(
+                within, n,
+                "every {k} rows, {name}: {within} of {n} N within 5°"
+            );
+        }
+    }
+}
