@@ -45,38 +45,14 @@ impl Calibrator {
             {
                 self.learned_at_tick = self.counters.learned;
                 let prior = StagedAls::prior_of(self.current.as_ref(), scale, field);
-                match a.solve(&var, scale, field, &prior, &self.up, raw) {
-                    Some(s)
-                        if determined_fit(&s, self.cfg.n_bound_deg)
-                            // learning started again: a fit replaces the
-                            // calibration in use once it is as precise as
-                            // "N" asks, its samples cover a re-learnt
-                            // calibration's share of the directions, and it
-                            // predicts the field better than the calibration
-                            // in use, which still does not explain it
-                            && if self.stale_stash.is_some() {
-                                2.0 * s.sigma_deg <= self.cfg.n_bound_deg
-                                    && predicts_better(
-                                        a.predictors.rms(s.stage),
-                                        self.staleness.rms(),
-                                    )
-                                    && self.staleness.beyond(self.cfg.stale_factor)
-                                    && self
-                                        .coverage
-                                        .fraction(|h| s.calibration.apply(&(h * scale)))
-                                        >= relearn::MIN_COVERAGE
-                            } else {
-                                self.determined
-                                    || predicts_better(a.predictors.rms(s.stage), spread)
-                            }
-                            && (offset_within_field(&s.calibration, field)
-                                || self
-                                    .coverage
-                                    .fraction(|h| s.calibration.apply(&(h * scale)))
-                                    >= WIDE_COVERAGE) =>
-                    {
+                let solved = a.solve(&var, scale, field, &prior, &self.up, raw).map(|s| {
+                    let fit_rms = a.predictors.rms(s.stage);
+                    (s, fit_rms)
+                });
+                match solved {
+                    Some((s, fit_rms)) if self.servable(&s, fit_rms, spread, scale) => {
                         let clearly_better = matches!(
-                            (spread, a.predictors.rms(s.stage)),
+                            (spread, fit_rms),
                             (Some(st), Some(f)) if st >= CLEARLY_BETTER * f
                         );
                         if self.learning_afresh() {
@@ -133,6 +109,37 @@ impl Calibrator {
             // way) was judged against fits not yet trusted
             self.detector = Detector::expecting(self.cfg.expected_dip_deg);
         }
+    }
+
+    /// Whether the solve `s`, whose stage predicts new samples to the
+    /// relative RMS `fit_rms`, may serve: the data determine it; a first fit
+    /// predicts better than the stand-in's `spread`; after learning started
+    /// again, it is as precise as "N" asks, its samples cover a re-learnt
+    /// calibration's share of the directions, and it predicts the field
+    /// better than the calibration in use, which still does not explain it;
+    /// an offset beyond the field only from samples all round.
+    fn servable(
+        &self,
+        s: &als::Solution,
+        fit_rms: Option<f64>,
+        spread: Option<f64>,
+        scale: f64,
+    ) -> bool {
+        let covered = || {
+            self.coverage
+                .fraction(|h| s.calibration.apply(&(h * scale)))
+        };
+        determined_fit(s, self.cfg.n_bound_deg)
+            && if self.learning_afresh() {
+                2.0 * s.sigma_deg <= self.cfg.n_bound_deg
+                    && predicts_better(fit_rms, self.staleness.rms())
+                    && self.staleness.beyond(self.cfg.stale_factor)
+                    && covered() >= relearn::MIN_COVERAGE
+            } else {
+                self.determined || predicts_better(fit_rms, spread)
+            }
+            && (offset_within_field(&s.calibration, self.cfg.field_strength)
+                || covered() >= WIDE_COVERAGE)
     }
 
     /// Whether the calibration in use still explains the field
