@@ -29,20 +29,21 @@ fn defaults() -> CoreConfig {
         .core
 }
 
-fn cold(t: &Trial) -> TrialMetrics {
+/// BROAD's metrics of `t` run from `start` in the default configuration.
+fn scored(t: &Trial, start: &Start) -> TrialMetrics {
     evaluate(
-        &run_headingd(t, &defaults(), &Start::Cold).quat,
+        &run_headingd(t, &defaults(), start).quat,
         &t.ref_q,
         &t.movement,
     )
 }
 
+fn cold(t: &Trial) -> TrialMetrics {
+    scored(t, &Start::Cold)
+}
+
 fn uncorrected(t: &Trial) -> TrialMetrics {
-    evaluate(
-        &run_headingd(t, &defaults(), &Start::Uncorrected).quat,
-        &t.ref_q,
-        &t.movement,
-    )
+    scored(t, &Start::Uncorrected)
 }
 
 /// The "N" samples within `deg` of the reference, and how many there are.
