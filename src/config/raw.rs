@@ -52,6 +52,9 @@ pub struct RawAttitude {
     pub gyro_timing: f64,
     /// Learn `gyro_timing` from the accelerometer while turning.
     pub gyro_timing_learn: bool,
+    /// A timing learned below `gyro_timing` is the accelerometer's lag: it
+    /// is brought forward, the gyro kept at `gyro_timing`.
+    pub accel_timing_learn: bool,
 }
 
 impl Default for RawAttitude {
@@ -71,6 +74,7 @@ impl Default for RawAttitude {
             motion_bias_est: a.vqf.motion_bias_est,
             gyro_timing: a.vqf.gyro_timing,
             gyro_timing_learn: a.vqf.gyro_timing_learn,
+            accel_timing_learn: a.vqf.accel_timing_learn,
         }
     }
 }

@@ -252,6 +252,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
                     motion_bias_est: raw.attitude.motion_bias_est,
                     gyro_timing: raw.attitude.gyro_timing,
                     gyro_timing_learn: raw.attitude.gyro_timing_learn,
+                    accel_timing_learn: raw.attitude.accel_timing_learn,
                     ..VqfConfig::default()
                 },
             },

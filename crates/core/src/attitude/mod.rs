@@ -9,6 +9,7 @@ pub mod align;
 pub mod backlog;
 pub mod car;
 pub mod tilt;
+mod timing;
 pub mod vqf;
 
 pub use tilt::{heading_deg, roll_pitch_deg, Attitude};

@@ -13,13 +13,15 @@
 //! has seen disturbed away from it too. With `vehicle = "car"` the
 //! [`CarModel`] predicts the force a car feels beyond gravity and takes it
 //! off the accelerometer while the motion fits a car, and steps aside when
-//! it does not. Time steps come from sample times, never the clock.
+//! it does not. Time steps come from sample times, never the clock. When
+//! each reading applies is learned on the way in ([`GyroTiming`]).
 
 use super::ahrs::{Input, Vehicle};
 use super::align::Align;
 use super::backlog::Backlog;
 use super::car::{CarConfig, CarModel};
 use super::tilt::{heading_deg, Attitude};
+use super::timing::GyroTiming;
 use crate::geometry::{angle_diff_deg, heading_pitch_roll_deg};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
@@ -56,6 +58,11 @@ pub struct VqfConfig {
     pub gyro_timing: f64,
     /// Learn the timing from the accelerometer while turning.
     pub gyro_timing_learn: bool,
+    /// A timing learned below `gyro_timing` is the accelerometer's lag (a
+    /// module that filters its accelerometer as it filters its gyro): the
+    /// accelerometer is brought forward along the rotation by it, the gyro
+    /// kept at `gyro_timing`.
+    pub accel_timing_learn: bool,
 }
 
 impl Default for VqfConfig {
@@ -72,6 +79,7 @@ impl Default for VqfConfig {
             motion_bias_est: true,
             gyro_timing: 0.0,
             gyro_timing_learn: true,
+            accel_timing_learn: false,
         }
     }
 }
@@ -179,54 +187,6 @@ const DISAGREEMENT_TAU_S: f64 = 1.0;
 /// The car model starts this long after the filter, s.
 const CAR_START_S: f64 = 1.0;
 
-/// When the gyro's reading applies, learned from how the accelerometer
-/// disagrees with it. The rate used over a step is `g_k + s (g_k − g_{k−1})`:
-/// `s = 0` takes the reading as the mean over the step just ended (a module
-/// whose gyro is filtered, VQF's convention), `s = −½` as the rate at the
-/// step's end (the mean of both ends), `s > 0` a gyro later still. A wrong
-/// `s` leaves the attitude behind (or ahead of) the rotation by
-/// `Δs · dt · ω`, which shows as gravity predicted off the measured one
-/// along `up × ω`; `s` moves against that correlation.
-#[derive(Clone, Debug)]
-struct GyroTiming {
-    last: Option<Vector3<f64>>,
-    s: f64,
-}
-
-/// Adaptation gain of the gyro timing, per second of turning: the same
-/// learning time whatever the sample rate (0.01 a sample at 10 Hz).
-const TIMING_GAIN_PER_S: f64 = 0.1;
-
-impl GyroTiming {
-    /// The rate to integrate over this step, rad/s.
-    fn rate(&mut self, g: &Vector3<f64>) -> Vector3<f64> {
-        let w = self.last.map_or(*g, |p| g + (g - p) * self.s);
-        self.last = Some(*g);
-        w
-    }
-
-    /// Learns from gravity predicted (`up_pred`) and measured (`f`, m/s²)
-    /// while the body turns at `w` (rad/s) over steps of `dt`.
-    fn learn(&mut self, up_pred: &Vector3<f64>, f: &Vector3<f64>, w: &Vector3<f64>, dt: f64) {
-        let Some(u) = f.try_normalize(1e-9) else {
-            return;
-        };
-        if ((f.norm() / G) - 1.0).abs() > 0.03 || w.norm() < 0.1 || !(dt > 0.0) {
-            return;
-        }
-        let axis = u.cross(w);
-        let n2 = axis.norm_squared();
-        if n2 < 1e-4 {
-            return;
-        }
-        let d = up_pred.normalize() - u;
-        let step = d.dot(&axis) / (dt * n2);
-        if step.is_finite() {
-            self.s = (self.s - TIMING_GAIN_PER_S * dt * step.clamp(-5.0, 5.0)).clamp(-2.0, 1.5);
-        }
-    }
-}
-
 /// Slow rotation that VQF's rest detection cannot see (its test is how
 /// much the gyro varies, so a steady 1°/s about a level axis looks like
 /// bias): the direction of gravity drifting in body axes. Two low-passes of
@@ -314,6 +274,8 @@ impl VqfAhrs {
             timing: GyroTiming {
                 last: None,
                 s: cfg.gyro_timing,
+                pivot: cfg.gyro_timing,
+                accel_late: cfg.accel_timing_learn,
             },
         }
     }
@@ -493,6 +455,7 @@ impl VqfAhrs {
             v.f.state_mut().rest_t = 0.0;
             v.f.state_mut().rest_detected = false;
         }
+        let accel = self.timing.accel_at_step_end(&accel, &w, dt);
         if let Some(r6) = r6.filter(|_| self.cfg.gyro_timing_learn) {
             let up = r6.transpose() * Vector3::z();
             self.timing.learn(&up, &accel, &w, dt);
@@ -568,6 +531,65 @@ fn rotation(q: vqf_rs::Quaternion) -> Matrix3<f64> {
 mod tests {
     use super::super::ahrs::from_hpr;
     use super::*;
+
+    /// Inclination error (degrees, RMS over the last half) of the filter
+    /// on a module that averages both readings over each sample period (as
+    /// an anti-alias filter does): the gyro is the step's mean rate, the
+    /// accelerometer gravity's mean over the step, half a period late.
+    fn block_mean_module_inclination_rms(cfg: VqfConfig) -> (f64, f64) {
+        let (rate_hz, secs, sub) = (20.0, 120.0, 16);
+        let dt = 1.0 / rate_hz;
+        let angle =
+            |t: f64| Vector3::new(0.7 * (1.3 * t).sin(), 0.5 * (0.9 * t + 1.0).sin(), 0.3 * t);
+        let rot = |t: f64| UnitQuaternion::from_scaled_axis(angle(t));
+        let mut a = VqfAhrs::new(cfg);
+        let (mut sq, mut n) = (0.0, 0);
+        let steps = (secs * rate_hz) as usize;
+        for k in 1..=steps {
+            let (t0, t1) = ((k - 1) as f64 * dt, k as f64 * dt);
+            // body rotation over the step, in body axes, as a mean rate
+            let step = rot(t0).inverse() * rot(t1);
+            let gyro_dps = step.scaled_axis().map(f64::to_degrees) / dt;
+            let accel_g = (0..sub)
+                .map(|i| {
+                    let t = t0 + (i as f64 + 0.5) * dt / sub as f64;
+                    rot(t).inverse() * Vector3::z()
+                })
+                .sum::<Vector3<f64>>()
+                / sub as f64;
+            a.update(&Input {
+                dt_s: dt,
+                gyro_dps: &gyro_dps,
+                accel_g: &accel_g,
+                mag: None,
+                mag_trusted: false,
+            });
+            if k > steps / 2 {
+                let q = a.vqf.as_ref().unwrap().f.quat_6d();
+                let up = rotation(q).transpose() * Vector3::z();
+                let truth = rot(t1).inverse() * Vector3::z();
+                sq += up.angle(&truth).to_degrees().powi(2);
+                n += 1;
+            }
+        }
+        ((sq / n as f64).sqrt(), a.gyro_timing())
+    }
+
+    #[test]
+    fn a_module_filtering_both_readings_alike_is_followed_closer_with_accel_timing() {
+        let (plain, plain_s) = block_mean_module_inclination_rms(VqfConfig::default());
+        let (late, late_s) = block_mean_module_inclination_rms(VqfConfig {
+            accel_timing_learn: true,
+            ..VqfConfig::default()
+        });
+        // both find the accelerometer behind the gyro (the gyro moved back
+        // half a period; the accelerometer brought forward, its lag learnt
+        // through VQF's own low-pass of it)
+        assert!(plain_s < -0.3, "{plain_s}");
+        assert!(late_s < -0.1, "{late_s}");
+        // the gyro moved to match lags the body; the accelerometer moved does not
+        assert!(late < 0.7 * plain, "{late:.3} vs {plain:.3}");
+    }
 
     #[test]
     fn learns_the_gyro_bias_while_still_and_holds_attitude() {
