@@ -291,7 +291,7 @@ _headingd() {
             return 0
             ;;
         headingd__subcmd__bench__subcmd__attitude)
-            opts="-h --seeds --svg --gyro-delay-samples --jitter-ms --help"
+            opts="-h --seeds --svg --gyro-delay-samples --jitter-ms --accel-timing-learn --help"
             if [[ ${cur} == -* || ${COMP_CWORD} -eq 3 ]] ; then
                 COMPREPLY=( $(compgen -W "${opts}" -- "${cur}") )
                 return 0
@@ -321,7 +321,7 @@ _headingd() {
             return 0
             ;;
         headingd__subcmd__bench__subcmd__broad)
-            opts="-h --data --svg --mode --decimate --help"
+            opts="-h --data --svg --mode --decimate --config --help"
             if [[ ${cur} == -* || ${COMP_CWORD} -eq 3 ]] ; then
                 COMPREPLY=( $(compgen -W "${opts}" -- "${cur}") )
                 return 0
@@ -340,6 +340,10 @@ _headingd() {
                     return 0
                     ;;
                 --decimate)
+                    COMPREPLY=($(compgen -f "${cur}"))
+                    return 0
+                    ;;
+                --config)
                     COMPREPLY=($(compgen -f "${cur}"))
                     return 0
                     ;;

@@ -135,11 +135,13 @@ complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen
 vqf\t''
 tilt\t''"
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from broad" -l decimate -d 'Each block of this many rows becomes one (their mean), as a module this many times slower would give them' -r
+complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from broad" -l config -d 'A configuration file to run instead of the defaults (its `[attitude]` and `[magnetometer]` sections count; `--mode` still overrides its mode)' -r -F
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from broad" -s h -l help -d 'Print help'
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from attitude" -l seeds -d 'Noise seeds per scenario' -r
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from attitude" -l svg -d 'Write the drive\'s (seed 1) heading-error-vs-time chart here' -r -F
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from attitude" -l gyro-delay-samples -d 'The simulated gyro this many samples late (negative: early)' -r
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from attitude" -l jitter-ms -d 'Time stamp jitter of the simulated module, σ in milliseconds' -r
+complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from attitude" -l accel-timing-learn -d 'Run the `vqf` filter with `attitude.accel_timing_learn = true`'
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from attitude" -s h -l help -d 'Print help'
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from help" -f -a "accuracy" -d 'Heading accuracy of each estimator on every scenario'
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from help" -f -a "fusion-input" -d 'Write a scenario\'s samples, with the magnetometer calibrated by the *true* calibration, as CSV for an outside filter (bench/fusion_reference.py)'

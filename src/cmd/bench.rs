@@ -66,6 +66,11 @@ pub enum What {
         /// module this many times slower would give them.
         #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
         decimate: u32,
+        /// A configuration file to run instead of the defaults (its
+        /// `[attitude]` and `[magnetometer]` sections count; `--mode` still
+        /// overrides its mode).
+        #[arg(long, value_name = "FILE")]
+        config: Option<PathBuf>,
     },
     /// Heading, pitch and roll of each attitude mode, driving and still.
     Attitude {
@@ -81,6 +86,9 @@ pub enum What {
         /// Time stamp jitter of the simulated module, σ in milliseconds.
         #[arg(long, default_value_t = 0.0)]
         jitter_ms: f64,
+        /// Run the `vqf` filter with `attitude.accel_timing_learn = true`.
+        #[arg(long)]
+        accel_timing_learn: bool,
     },
 }
 
@@ -119,7 +127,14 @@ pub fn run(a: Args) -> Result<(), String> {
             svg,
             mode,
             decimate,
-        } => broad(&data, svg.as_deref(), mode.as_deref(), decimate as usize),
+            config,
+        } => broad(
+            &data,
+            svg.as_deref(),
+            mode.as_deref(),
+            decimate as usize,
+            config.as_deref(),
+        ),
         What::FusionInput {
             scenario,
             seed,
@@ -168,12 +183,14 @@ pub fn run(a: Args) -> Result<(), String> {
             svg,
             gyro_delay_samples,
             jitter_ms,
+            accel_timing_learn,
         } => {
             let started = std::time::Instant::now();
             let rows = headingd_lab::accuracy::attitude::run_all_timed(
                 seeds.max(1),
                 gyro_delay_samples,
                 jitter_ms / 1000.0,
+                accel_timing_learn,
             );
             print!(
                 "{}",
@@ -269,12 +286,14 @@ fn mode_of(name: &str) -> Mode {
     }
 }
 
-/// The daemon's default configuration (no file), on BROAD's trials.
+/// The daemon's default configuration (no file), or the one in `config`,
+/// on BROAD's trials.
 fn broad(
     dir: &std::path::Path,
     svg: Option<&std::path::Path>,
     mode: Option<&str>,
     decimate: usize,
+    config: Option<&std::path::Path>,
 ) -> Result<(), String> {
     use headingd_lab::broad;
     let started = std::time::Instant::now();
@@ -285,7 +304,14 @@ fn broad(
     if trials.is_empty() {
         return Err(format!("{}: no *.csv.gz trials", dir.display()));
     }
-    let mut cfg = headingd::config::parse("", "defaults")
+    let (text, origin) = match config {
+        Some(p) => (
+            std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?,
+            p.display().to_string(),
+        ),
+        None => (String::new(), "defaults".to_string()),
+    };
+    let mut cfg = headingd::config::parse(&text, &origin)
         .and_then(|raw| headingd::config::validate::validate(&raw))
         .map_err(|e| e.to_string())?
         .core;

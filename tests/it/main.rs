@@ -6,6 +6,7 @@
 // `!(x > 0.0)` is how these tests refuse NaN along with non-positive values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod accel_timing;
 mod align;
 mod attitude;
 mod baud_auto;

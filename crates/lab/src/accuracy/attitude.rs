@@ -5,7 +5,7 @@
 //! and on the paper's and the tumbling scenarios (which must not get worse
 //! than tilt-only).
 
-use super::run::run_scenario;
+use super::run::{core_config, run_scenario, run_scenario_with};
 use crate::eval::ErrorStats;
 use crate::sim::Scenario;
 use headingd_core::attitude::Mode;
@@ -75,13 +75,19 @@ fn stats(errs: &[Option<f64>], t: &[(f64, Option<f64>)], from_s: f64) -> ErrorSt
 }
 
 pub fn run_all(seeds: u64) -> Vec<AttRow> {
-    run_all_timed(seeds, 0.0, 0.0)
+    run_all_timed(seeds, 0.0, 0.0, false)
 }
 
 /// [`run_all`] with the gyro `delay_samples` late (negative: early) and
 /// time stamps jittered by `jitter_s` (σ) in every scenario, the
-/// calibrating run before the drives included.
-pub fn run_all_timed(seeds: u64, delay_samples: f64, jitter_s: f64) -> Vec<AttRow> {
+/// calibrating run before the drives included; `accel_timing_learn` as
+/// the `vqf` filter's setting of that name.
+pub fn run_all_timed(
+    seeds: u64,
+    delay_samples: f64,
+    jitter_s: f64,
+    accel_timing_learn: bool,
+) -> Vec<AttRow> {
     let mut rows = Vec::new();
     for c in cases() {
         let c = AttCase {
@@ -103,7 +109,9 @@ pub fn run_all_timed(seeds: u64, delay_samples: f64, jitter_s: f64) -> Vec<AttRo
                 let st = c.before.as_ref().and_then(|b| {
                     run_scenario(b, seed + 1000, EstimatorKind::Als, Mode::Tilt, None).state
                 });
-                let o = run_scenario(&c.scenario, seed, EstimatorKind::Als, mode, st.as_ref());
+                let mut core = core_config(&c.scenario, EstimatorKind::Als, mode);
+                core.attitude.vqf.accel_timing_learn = accel_timing_learn;
+                let o = run_scenario_with(&c.scenario, seed, core, st.as_ref());
                 let heading: Vec<Option<f64>> = o.track.iter().map(|p| p.1).collect();
                 row.heading.push(stats(&heading, &o.track, c.from_s));
                 row.pitch.push(stats(&o.pitch_err, &o.track, c.from_s));
