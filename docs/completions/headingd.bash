@@ -291,7 +291,7 @@ _headingd() {
             return 0
             ;;
         headingd__subcmd__bench__subcmd__attitude)
-            opts="-h --seeds --svg --gyro-delay-samples --jitter-ms --accel-timing-learn --help"
+            opts="-h --seeds --svg --gyro-delay-samples --jitter-ms --accel-timing-learn --averaged --help"
             if [[ ${cur} == -* || ${COMP_CWORD} -eq 3 ]] ; then
                 COMPREPLY=( $(compgen -W "${opts}" -- "${cur}") )
                 return 0

@@ -142,6 +142,7 @@ complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from attitude" -l gyro-delay-samples -d 'The simulated gyro this many samples late (negative: early)' -r
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from attitude" -l jitter-ms -d 'Time stamp jitter of the simulated module, σ in milliseconds' -r
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from attitude" -l accel-timing-learn -d 'Run the `vqf` filter with `attitude.accel_timing_learn = true`'
+complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from attitude" -l averaged -d 'The simulated module sends each reading as its mean over the output period (filtered down to its rate), not at the instant'
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from attitude" -s h -l help -d 'Print help'
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from help" -f -a "accuracy" -d 'Heading accuracy of each estimator on every scenario'
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from help" -f -a "fusion-input" -d 'Write a scenario\'s samples, with the magnetometer calibrated by the *true* calibration, as CSV for an outside filter (bench/fusion_reference.py)'

@@ -89,6 +89,10 @@ pub enum What {
         /// Run the `vqf` filter with `attitude.accel_timing_learn = true`.
         #[arg(long)]
         accel_timing_learn: bool,
+        /// The simulated module sends each reading as its mean over the
+        /// output period (filtered down to its rate), not at the instant.
+        #[arg(long)]
+        averaged: bool,
     },
 }
 
@@ -184,14 +188,16 @@ pub fn run(a: Args) -> Result<(), String> {
             gyro_delay_samples,
             jitter_ms,
             accel_timing_learn,
+            averaged,
         } => {
             let started = std::time::Instant::now();
-            let rows = headingd_lab::accuracy::attitude::run_all_timed(
-                seeds.max(1),
-                gyro_delay_samples,
-                jitter_ms / 1000.0,
+            let timing = headingd_lab::accuracy::attitude::Timing {
+                delay_samples: gyro_delay_samples,
+                jitter_s: jitter_ms / 1000.0,
+                averaged,
                 accel_timing_learn,
-            );
+            };
+            let rows = headingd_lab::accuracy::attitude::run_all_timed(seeds.max(1), &timing);
             print!(
                 "{}",
                 headingd_lab::accuracy::attitude::markdown(&rows, seeds.max(1))

@@ -101,3 +101,37 @@ fn bench_broad_runs_a_configuration_file_and_refuses_a_bad_value() {
         "{err}"
     );
 }
+
+/// Roll error RMS (degrees) of the tumble after 40 s, its module averaging
+/// its readings over each period, in `vqf` mode with `accel_timing_learn`.
+fn averaged_tumble_roll_rms(accel_timing_learn: bool) -> f64 {
+    use headingd_core::attitude::Mode;
+    use headingd_core::calib::EstimatorKind;
+    use headingd_lab::accuracy::run::{core_config, run_scenario_with};
+    let sc = headingd_lab::sim::Scenario::tumble().with_timing(0.0, 0.0, true);
+    let mut core = core_config(&sc, EstimatorKind::Als, Mode::Vqf);
+    core.attitude.vqf.accel_timing_learn = accel_timing_learn;
+    let o = run_scenario_with(&sc, 1, core, None);
+    let late: Vec<f64> = o
+        .track
+        .iter()
+        .zip(&o.roll_err)
+        .filter(|(p, _)| p.0 >= 40.0)
+        .map(|(_, e)| e.expect("an attitude after 40 s"))
+        .collect();
+    (late.iter().map(|e| e * e).sum::<f64>() / late.len() as f64).sqrt()
+}
+
+#[test]
+fn the_simulated_module_averaging_its_readings_is_followed_closer_with_accel_timing_learn() {
+    let (plain, late) = (
+        averaged_tumble_roll_rms(false),
+        averaged_tumble_roll_rms(true),
+    );
+    // `bench attitude --seeds 5 --averaged [--accel-timing-learn]`: roll
+    // RMS 1.24° by default, 0.31° with it (medians over five seeds)
+    assert!(
+        late < 0.5 * plain,
+        "{late:.3}° against {plain:.3}° by default"
+    );
+}

@@ -75,24 +75,39 @@ fn stats(errs: &[Option<f64>], t: &[(f64, Option<f64>)], from_s: f64) -> ErrorSt
 }
 
 pub fn run_all(seeds: u64) -> Vec<AttRow> {
-    run_all_timed(seeds, 0.0, 0.0, false)
+    run_all_timed(seeds, &Timing::default())
 }
 
-/// [`run_all`] with the gyro `delay_samples` late (negative: early) and
-/// time stamps jittered by `jitter_s` (σ) in every scenario, the
-/// calibrating run before the drives included; `accel_timing_learn` as
-/// the `vqf` filter's setting of that name.
-pub fn run_all_timed(
-    seeds: u64,
-    delay_samples: f64,
-    jitter_s: f64,
-    accel_timing_learn: bool,
-) -> Vec<AttRow> {
+/// How the simulated module times its readings, and how the filter is
+/// told to take them.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Timing {
+    /// The gyro this many samples late (negative: early).
+    pub delay_samples: f64,
+    /// Time stamp jitter, σ, s.
+    pub jitter_s: f64,
+    /// Each reading the mean over its output period.
+    pub averaged: bool,
+    /// The `vqf` filter's `accel_timing_learn`.
+    pub accel_timing_learn: bool,
+}
+
+/// [`run_all`] with the module's readings timed as `timing` says in every
+/// scenario, the calibrating run before the drives included.
+pub fn run_all_timed(seeds: u64, timing: &Timing) -> Vec<AttRow> {
+    let Timing {
+        delay_samples,
+        jitter_s,
+        averaged,
+        accel_timing_learn,
+    } = *timing;
     let mut rows = Vec::new();
     for c in cases() {
         let c = AttCase {
-            scenario: c.scenario.with_timing(delay_samples, jitter_s),
-            before: c.before.map(|b| b.with_timing(delay_samples, jitter_s)),
+            scenario: c.scenario.with_timing(delay_samples, jitter_s, averaged),
+            before: c
+                .before
+                .map(|b| b.with_timing(delay_samples, jitter_s, averaged)),
             ..c
         };
         for mode in [Mode::Tilt, Mode::Ahrs, Mode::Vqf] {
@@ -159,7 +174,7 @@ mod tests {
 
     #[test]
     fn vqf_holds_the_tumble_with_the_gyro_half_a_sample_late_at_10_hz() {
-        let sc = Scenario::tumble().with_timing(0.5, 0.0);
+        let sc = Scenario::tumble().with_timing(0.5, 0.0, false);
         assert_eq!(sc.rate_hz, 10.0);
         let o = run_scenario(&sc, 1, EstimatorKind::Als, Mode::Vqf, None);
         let heading: Vec<Option<f64>> = o.track.iter().map(|p| p.1).collect();
@@ -175,9 +190,9 @@ mod tests {
     /// a sample late, from the calibration the case's `before` run left.
     fn default_mode_on(label: &str) -> (ErrorStats, ErrorStats) {
         let c = cases().into_iter().find(|c| c.label == label).unwrap();
-        let sc = c.scenario.with_timing(0.5, 0.0);
+        let sc = c.scenario.with_timing(0.5, 0.0, false);
         let st = c.before.as_ref().and_then(|b| {
-            let b = b.clone().with_timing(0.5, 0.0);
+            let b = b.clone().with_timing(0.5, 0.0, false);
             run_scenario(&b, 1001, EstimatorKind::Als, Mode::Tilt, None).state
         });
         let mode = headingd_core::attitude::AttitudeConfig::default().mode;
@@ -214,7 +229,7 @@ mod tests {
     fn the_default_mode_is_no_worse_than_tilt_on_the_paper_and_the_tumble() {
         let mode = headingd_core::attitude::AttitudeConfig::default().mode;
         for sc in [Scenario::paper(), Scenario::tumble()] {
-            let sc = sc.with_timing(0.5, 0.0);
+            let sc = sc.with_timing(0.5, 0.0, false);
             let (mut worst, mut worst_tilt) = (0.0f64, 0.0f64);
             for seed in 1..=5 {
                 let run = |m| {

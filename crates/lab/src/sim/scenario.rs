@@ -50,6 +50,10 @@ pub struct Scenario {
     pub gyro_delay_s: f64,
     /// Time stamp jitter, σ of a Gaussian added to each sample's time, s.
     pub time_jitter_s: f64,
+    /// Each reading is its mean over the output period just ended (a
+    /// module that filters its readings down to its output rate), not the
+    /// value at the sample's instant.
+    pub averaged: bool,
 }
 
 /// From `start_s` on, `h0_add` (raw units) is added to the hard iron.
@@ -102,6 +106,7 @@ impl Scenario {
             iron_change: None,
             gyro_delay_s: 0.0,
             time_jitter_s: 0.0,
+            averaged: false,
         }
     }
 
@@ -201,12 +206,14 @@ impl Scenario {
         }
     }
 
-    /// The same scenario with the gyro `samples` late (negative: early)
-    /// and time stamps jittered by `jitter_s` (σ).
-    pub fn with_timing(self, samples: f64, jitter_s: f64) -> Scenario {
+    /// The same scenario with the gyro `samples` late (negative: early),
+    /// time stamps jittered by `jitter_s` (σ), and each reading `averaged`
+    /// over its output period or not.
+    pub fn with_timing(self, samples: f64, jitter_s: f64, averaged: bool) -> Scenario {
         Scenario {
             gyro_delay_s: samples / self.rate_hz,
             time_jitter_s: jitter_s,
+            averaged,
             ..self
         }
     }
