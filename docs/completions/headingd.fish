@@ -135,7 +135,7 @@ complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen
 vqf\t''
 tilt\t''"
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from broad" -l decimate -d 'Each block of this many rows becomes one (their mean), as a module this many times slower would give them' -r
-complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from broad" -l config -d 'A configuration file to run instead of the defaults (its `[attitude]` and `[magnetometer]` sections count; `--mode` still overrides its mode)' -r -F
+complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from broad" -l config -d 'A configuration file whose `[attitude]` and `[magnetometer]` sections are run instead of the defaults\' (`--mode` still overrides its mode; mounting and levelling are not applied)' -r -F
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from broad" -s h -l help -d 'Print help'
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from attitude" -l seeds -d 'Noise seeds per scenario' -r
 complete -c headingd -n "__fish_headingd_using_subcommand bench; and __fish_seen_subcommand_from attitude" -l svg -d 'Write the drive\'s (seed 1) heading-error-vs-time chart here' -r -F

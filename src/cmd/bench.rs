@@ -66,9 +66,9 @@ pub enum What {
         /// module this many times slower would give them.
         #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
         decimate: u32,
-        /// A configuration file to run instead of the defaults (its
-        /// `[attitude]` and `[magnetometer]` sections count; `--mode` still
-        /// overrides its mode).
+        /// A configuration file whose `[attitude]` and `[magnetometer]`
+        /// sections are run instead of the defaults' (`--mode` still
+        /// overrides its mode; mounting and levelling are not applied).
         #[arg(long, value_name = "FILE")]
         config: Option<PathBuf>,
     },
@@ -317,10 +317,17 @@ fn broad(
         ),
         None => (String::new(), "defaults".to_string()),
     };
-    let mut cfg = headingd::config::parse(&text, &origin)
-        .and_then(|raw| headingd::config::validate::validate(&raw))
-        .map_err(|e| e.to_string())?
-        .core;
+    let core_of = |text: &str, origin: &str| {
+        headingd::config::parse(text, origin)
+            .and_then(|raw| headingd::config::validate::validate(&raw))
+            .map(|c| c.core)
+            .map_err(|e| e.to_string())
+    };
+    let mut cfg = core_of("", "defaults")?;
+    // the file's filter and calibrator; its mounting, levelling and
+    // heading offset would turn the body away from BROAD's reference
+    let file = core_of(&text, &origin)?;
+    (cfg.attitude, cfg.calibrator) = (file.attitude, file.calibrator);
     cfg.attitude.mode = mode.map_or(cfg.attitude.mode, mode_of);
     if let Some(t) = trials.iter().find(|t| t.len() < 2) {
         return Err(format!(
