@@ -292,8 +292,8 @@ fn mode_of(name: &str) -> Mode {
     }
 }
 
-/// The daemon's default configuration (no file), or the one in `config`,
-/// on BROAD's trials.
+/// The daemon's default configuration (no file), with the filter and
+/// calibrator of the one in `config` if given, on BROAD's trials.
 fn broad(
     dir: &std::path::Path,
     svg: Option<&std::path::Path>,
