@@ -76,7 +76,8 @@ pub struct CalibratorConfig {
     pub relearn_keep_s: f64,
     /// `als`: how many times the spread of the calibrated field's
     /// magnitude may exceed what the trusted calibration showed before it
-    /// no longer explains the field (not "N"; lasting 10 s, learnt again:
+    /// no longer explains the field (not "N"; lasting
+    /// [`LASTING_S`](super::stale::LASTING_S), learnt again:
     /// [`stale`](super::stale)). 0 turns the test off.
     pub stale_factor: f64,
     /// `als`: serve the fits the data determine, learned and re-learnt.

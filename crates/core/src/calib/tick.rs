@@ -169,9 +169,8 @@ impl Calibrator {
                 // (a bridge, a tunnel), and what was learned before it is
                 // put back
                 if let Some(stash) = self.stale_stash.take() {
-                    (self.engine, self.coverage) = *stash;
-                    self.coverage_points = 0;
-                    self.learned_at_tick = self.counters.learned;
+                    let (engine, coverage) = *stash;
+                    self.put_learning(engine, coverage);
                 }
             } else {
                 self.stale_now = true;
@@ -186,11 +185,8 @@ impl Calibrator {
                 // (the prior of the fits to come) until a fit of the new
                 // samples replaces it; what was learned is kept aside
                 let fresh = Engine::Als(StagedAls::new(settings));
-                let old = std::mem::replace(&mut self.engine, fresh);
-                let seen = std::mem::take(&mut self.coverage);
-                self.stale_stash = Some(Box::new((old, seen)));
-                self.coverage_points = 0;
-                self.learned_at_tick = self.counters.learned;
+                let old = self.put_learning(fresh, super::Coverage::default());
+                self.stale_stash = Some(Box::new(old));
                 self.trusted = false;
                 self.stale_now = true;
                 self.counters.stale_restarts += 1;
@@ -281,11 +277,25 @@ impl Calibrator {
     /// Continues from `als` and the directions `coverage` has seen (a
     /// challenger's), forgetting what was judged of the calibration in use.
     fn learn_afresh(&mut self, als: StagedAls, coverage: super::Coverage) {
-        self.engine = Engine::Als(als);
-        self.coverage = coverage;
+        self.put_learning(Engine::Als(als), coverage);
+        self.forget_served();
+    }
+
+    /// Learns with `engine` from the directions `coverage` has seen from
+    /// now on, nothing of it yet solved or walked; the estimator and
+    /// directions it replaces are given back.
+    fn put_learning(
+        &mut self,
+        engine: Engine,
+        coverage: super::Coverage,
+    ) -> (Engine, super::Coverage) {
+        let old = (
+            std::mem::replace(&mut self.engine, engine),
+            std::mem::replace(&mut self.coverage, coverage),
+        );
         self.coverage_points = 0;
         self.learned_at_tick = self.counters.learned;
-        self.forget_served();
+        old
     }
 
     /// What was judged of the calibration served is forgotten, for

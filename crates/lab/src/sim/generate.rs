@@ -5,7 +5,7 @@ use super::motion::heading_pitch_roll_deg;
 use super::rng::Rng;
 use super::scenario::Scenario;
 use headingd_core::time::Timestamp;
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 /// One output cycle of the simulated module, and what was true at the time.
 #[derive(Clone, Debug, PartialEq)]
@@ -34,11 +34,14 @@ fn noise3(rng: &mut Rng, sigma: f64) -> Vector3<f64> {
 /// Sub-samples a reading averaged over its period is the mean of.
 const AVERAGED_OVER: usize = 8;
 
-/// What the sensors see at `t_s`, noise-free: the body field (before the
-/// soft and hard iron), the specific force (g) and the body rate (°/s, the
-/// gyro's delay applied).
-fn at_instant(sc: &Scenario, t_s: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
-    let r = sc.motion.body_to_enu(t_s);
+/// What the sensors see at `t_s`, noise-free, the body turned by `r` (body
+/// → ENU) then: the body field (before the soft and hard iron), the
+/// specific force (g) and the body rate (°/s, the gyro's delay applied).
+fn at_instant(
+    sc: &Scenario,
+    t_s: f64,
+    r: &Matrix3<f64>,
+) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
     let disturbed = sc.disturbance.filter(|d| t_s >= d.start_s && t_s < d.end_s);
     let field = sc.field_enu * disturbed.map_or(1.0, |d| d.factor);
     let h_body = r.transpose() * field;
@@ -58,17 +61,21 @@ fn at_instant(sc: &Scenario, t_s: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f
     (h_body, accel_g, gyro_dps)
 }
 
-/// [`at_instant`] at `t_s`, or its mean over the period before it for a
-/// module whose readings are `averaged`.
-fn reading(sc: &Scenario, t_s: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+/// [`at_instant`] at `t_s` (when the body is turned by `r`), or its mean
+/// over the period before it for a module whose readings are `averaged`.
+fn reading(
+    sc: &Scenario,
+    t_s: f64,
+    r: &Matrix3<f64>,
+) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
     if !sc.averaged {
-        return at_instant(sc, t_s);
+        return at_instant(sc, t_s, r);
     }
     let dt = 1.0 / sc.rate_hz;
     let mut sum = (Vector3::zeros(), Vector3::zeros(), Vector3::zeros());
     for i in 0..AVERAGED_OVER {
         let t = (t_s - dt + (i as f64 + 0.5) * dt / AVERAGED_OVER as f64).max(0.0);
-        let (h, a, g) = at_instant(sc, t);
+        let (h, a, g) = at_instant(sc, t, &sc.motion.body_to_enu(t));
         sum = (sum.0 + h, sum.1 + a, sum.2 + g);
     }
     let n = AVERAGED_OVER as f64;
@@ -85,7 +92,7 @@ pub fn generate(sc: &Scenario, seed: u64) -> Vec<SimSample> {
             let r = sc.motion.body_to_enu(t_s);
             let (heading_deg, pitch_deg, roll_deg) = heading_pitch_roll_deg(&r);
             let mheading_deg = (heading_deg - decl).rem_euclid(360.0);
-            let (h_body, accel_clean, gyro_clean) = reading(sc, t_s);
+            let (h_body, accel_clean, gyro_clean) = reading(sc, t_s, &r);
             let added = sc
                 .iron_change
                 .filter(|c| t_s >= c.start_s)
@@ -134,7 +141,8 @@ mod tests {
         let (mut at_t, mut half_before) = (0.0, 0.0);
         for (k, s) in averaged.iter().enumerate().skip(10).take(600) {
             at_t += (s.accel_g - instant[k].accel_g).norm();
-            let (_, a, _) = at_instant(&sc, s.t_s - dt / 2.0);
+            let t = s.t_s - dt / 2.0;
+            let (_, a, _) = at_instant(&sc, t, &sc.motion.body_to_enu(t));
             half_before += (s.accel_g - a).norm();
         }
         // the mean over the period is the value at its middle, to second order
