@@ -30,6 +30,8 @@ pub enum Start {
     /// The dataset's calibration (the magnetometer is already calibrated),
     /// scaled to the configured field strength and never re-learned.
     Given { field_ut: f64 },
+    /// A calibration given as it is (raw µT in), never re-learned.
+    Fixed(Calibration),
     /// No correction at all: a cold start whose calibrator never serves a
     /// fit (its disturbance test and status work as in `Cold`).
     Uncorrected,
@@ -77,6 +79,7 @@ pub fn run_headingd(trial: &Trial, cfg: &CoreConfig, start: &Start) -> Run {
             m: Matrix3::identity() * (field / field_ut),
             h0: Vector3::zeros(),
         }),
+        Start::Fixed(c) => p.fix_calibration(*c),
     }
     let mut out = Run {
         quat: Vec::with_capacity(trial.len()),
