@@ -45,6 +45,20 @@ pub struct Trial {
 }
 
 impl Trial {
+    /// A trial named `name` at `rate_hz`, with no samples yet.
+    pub fn empty(name: &str, rate_hz: f64) -> Trial {
+        Trial {
+            name: name.to_owned(),
+            rate_hz,
+            t_s: Vec::new(),
+            gyr_rad_s: Vec::new(),
+            acc_m_s2: Vec::new(),
+            mag_ut: Vec::new(),
+            ref_q: Vec::new(),
+            movement: Vec::new(),
+        }
+    }
+
     /// Number of samples.
     pub fn len(&self) -> usize {
         self.t_s.len()
@@ -149,16 +163,7 @@ pub fn parse_trial<R: BufRead>(reader: R, name: &str, path: &Path) -> Result<Tri
         return Err(LoadError::Header(path.to_owned(), header));
     }
 
-    let mut trial = Trial {
-        name: name.to_owned(),
-        rate_hz: BROAD_RATE_HZ,
-        t_s: Vec::new(),
-        gyr_rad_s: Vec::new(),
-        acc_m_s2: Vec::new(),
-        mag_ut: Vec::new(),
-        ref_q: Vec::new(),
-        movement: Vec::new(),
-    };
+    let mut trial = Trial::empty(name, BROAD_RATE_HZ);
     let mut v = [0.0f64; 15];
     for (i, line) in lines.enumerate() {
         let lineno = i + 2;

@@ -217,16 +217,7 @@ mod tests {
         let n: usize = 6000;
         let b_enu = Vector3::new(0.0, 16.0, -41.0);
         let mut q = UnitQuaternion::identity();
-        let mut t = Trial {
-            name: "synthetic".into(),
-            rate_hz: rate,
-            t_s: Vec::new(),
-            gyr_rad_s: Vec::new(),
-            acc_m_s2: Vec::new(),
-            mag_ut: Vec::new(),
-            ref_q: Vec::new(),
-            movement: Vec::new(),
-        };
+        let mut t = Trial::empty("synthetic", rate);
         let mut field = Vec::new();
         for k in 0..n {
             let s = k as f64 / rate;
