@@ -14,12 +14,16 @@
 //! given calibration's offset moved by ±0.25 µT along each axis. Last, the
 //! mean heading RMS over the trials with each magnetometer reading taken
 //! for the row 0, 2, 3 or 4 rows before it (its lag taken out): headingd
-//! from a cold start and with no correction, and VQF.
+//! from a cold start and with no correction, and VQF. For the trials
+//! with a magnet attached, the hard iron the gyro sees over each 10 s
+//! against the one the cold start's calibration has at the window's end:
+//! when the magnet came and went, and how long the calibration took to
+//! follow.
 
 use headingd_core::calib::Calibration;
 use headingd_core::pipeline::CoreConfig;
 use headingd_lab::broad::kinematics::{gyro_seen, held_share};
-use headingd_lab::broad::run::{rest_field_ut, run_vqf};
+use headingd_lab::broad::run::{rest_field_ut, run_headingd_watched, run_vqf};
 use headingd_lab::broad::{evaluate, load_dir, run_headingd, short_name, Start, Trial};
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use std::path::PathBuf;
@@ -31,6 +35,8 @@ const HALF_SPAN_S: f64 = 0.035;
 const WINDOW_S: f64 = 20.0;
 /// How far the offset is moved along each axis, µT.
 const NUDGE_UT: f64 = 0.25;
+/// Windows for following a magnet that comes and goes, s.
+const FOLLOW_WINDOW_S: f64 = 10.0;
 /// Rows each magnetometer reading is moved earlier by.
 const SHIFTS: [usize; 4] = [0, 2, 3, 4];
 
@@ -71,6 +77,52 @@ fn heading(trial: &Trial, cfg: &CoreConfig, cal: Calibration) -> (f64, f64, f64)
         &trial.movement,
     );
     (m.heading_rmse_deg, m.heading_bias_deg, m.heading_spread_deg)
+}
+
+/// The gyro-seen hard iron of `trial` over each [`FOLLOW_WINDOW_S`]
+/// against the cold start's calibration at the window's end, one row each.
+fn follow(trial: &Trial, cfg: &CoreConfig) {
+    let name = short_name(&trial.name);
+    let Some(seen) = gyro_seen(trial, HALF_SPAN_S, FOLLOW_WINDOW_S) else {
+        return;
+    };
+    let mut ends = seen.windows.iter().map(|w| w.end_s).peekable();
+    let mut served = Vec::new();
+    let run = run_headingd_watched(trial, cfg, &Start::Cold, &mut |i, p| {
+        if ends.peek().is_some_and(|e| trial.t_s[i] >= *e) {
+            ends.next();
+            served.push(p.calibrator().current().map(|c| c.h0));
+        }
+    });
+    let fmt = |h: &Vector3<f64>| format!("[{:+.2} {:+.2} {:+.2}]", h.x, h.y, h.z);
+    for (w, cal) in seen.windows.iter().zip(&served) {
+        let rows: Vec<usize> = (0..trial.len())
+            .filter(|&k| trial.t_s[k] >= w.start_s && trial.t_s[k] <= w.end_s)
+            .collect();
+        let (Some(&a), Some(&b)) = (rows.first(), rows.last()) else {
+            continue;
+        };
+        let m = evaluate(
+            &run.quat[a..=b],
+            &trial.ref_q[a..=b],
+            &trial.movement[a..=b],
+        );
+        if m.n_evaluated == 0 {
+            continue;
+        }
+        let apart = match (w.h0_ut, cal) {
+            (Some(g), Some(c)) => format!("{:.2}", (g - c).norm()),
+            _ => "—".to_owned(),
+        };
+        println!(
+            "| {name} | {:.0}-{:.0} | {} | {} | {apart} | {:.2} |",
+            w.start_s,
+            w.end_s,
+            w.h0_ut.as_ref().map_or("—".to_owned(), fmt),
+            cal.as_ref().map_or("none".to_owned(), fmt),
+            m.heading_rmse_deg
+        );
+    }
 }
 
 fn main() -> ExitCode {
@@ -177,6 +229,12 @@ fn main() -> ExitCode {
             sum[1] / n,
             sum[2] / n
         );
+    }
+    println!();
+    println!("| trial | window, s | gyro-seen hard iron, µT | cold start's, at its end | apart, µT | cold head° |");
+    println!("|---|---|---|---|---:|---:|");
+    for t in trials.iter().filter(|t| t.name.contains("attached")) {
+        follow(t, &cfg);
     }
     println!();
     println!(

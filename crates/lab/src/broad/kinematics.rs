@@ -29,6 +29,19 @@ pub struct GyroSeen {
     pub window_scatter_ut: Option<f64>,
     /// Movement rows used.
     pub rows: usize,
+    /// Each window's estimate at that shift: its first and last row's
+    /// time, s, and the hard iron if the window turns enough.
+    pub windows: Vec<Window>,
+}
+
+/// One window's hard iron, [`GyroSeen::windows`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Window {
+    /// Time of the window's first and last row, s.
+    pub start_s: f64,
+    pub end_s: f64,
+    /// Its hard iron, µT, if it turns about every axis enough.
+    pub h0_ut: Option<Vector3<f64>>,
 }
 
 /// Whole shifts of the magnetometer tried, rows.
@@ -148,10 +161,12 @@ pub fn gyro_seen(trial: &Trial, half_span_s: f64, window_s: f64) -> Option<GyroS
         let mut all = Normal::new();
         let mut per_window = Vec::new();
         let mut win = Normal::new();
+        let mut first = half;
         for k in half..n.saturating_sub(half + s) {
-            if windows && k % window_rows == 0 {
-                per_window.push(win);
+            if windows && k % window_rows == 0 && k > first {
+                per_window.push((first, k - 1, win));
                 win = Normal::new();
+                first = k;
             }
             if !trial.movement[k] {
                 continue;
@@ -166,7 +181,8 @@ pub fn gyro_seen(trial: &Trial, half_span_s: f64, window_s: f64) -> Option<GyroS
             all.add(&w, &y);
             win.add(&w, &y);
         }
-        per_window.push(win);
+        let last = n.saturating_sub(half + s + 1).max(first);
+        per_window.push((first, last, win));
         (all, per_window)
     };
     let residuals: Vec<Option<f64>> = (0..=MAX_LAG_ROWS)
@@ -189,10 +205,18 @@ pub fn gyro_seen(trial: &Trial, half_span_s: f64, window_s: f64) -> Option<GyroS
     };
     let (all, windows) = fit(best, true);
     let h0_ut = all.solve()?;
+    let time = |k: usize| trial.t_s.get(k).copied().unwrap_or(f64::NAN);
+    let windows: Vec<Window> = windows
+        .iter()
+        .map(|(a, b, w)| Window {
+            start_s: time(*a),
+            end_s: time(*b),
+            h0_ut: w.turns_enough().then(|| w.solve()).flatten(),
+        })
+        .collect();
     let spread: Vec<f64> = windows
         .iter()
-        .filter(|w| w.turns_enough())
-        .filter_map(|w| w.solve())
+        .filter_map(|w| w.h0_ut)
         .map(|h| (h - h0_ut).norm_squared())
         .collect();
     let window_scatter_ut =
@@ -202,6 +226,7 @@ pub fn gyro_seen(trial: &Trial, half_span_s: f64, window_s: f64) -> Option<GyroS
         h0_ut,
         window_scatter_ut,
         rows: all.rows,
+        windows,
     })
 }
 
@@ -211,8 +236,9 @@ mod tests {
     use nalgebra::UnitQuaternion;
 
     /// A module turning about all three axes in a uniform field, with a
-    /// hard iron and a magnetometer `lag` rows behind the gyro.
-    fn turning(h0: Vector3<f64>, lag: usize, hold_every: usize) -> Trial {
+    /// hard iron from row `h0_from` on and a magnetometer `lag` rows behind
+    /// the gyro, each reading held for `hold_every` rows.
+    fn turning(h0: Vector3<f64>, h0_from: usize, lag: usize, hold_every: usize) -> Trial {
         let rate = 100.0;
         let n: usize = 6000;
         let b_enu = Vector3::new(0.0, 16.0, -41.0);
@@ -233,7 +259,8 @@ mod tests {
             } else {
                 (rate_at(s), rate_at(s + 0.5 / rate))
             };
-            field.push(q.inverse() * b_enu + h0);
+            let iron = if k >= h0_from { h0 } else { Vector3::zeros() };
+            field.push(q.inverse() * b_enu + iron);
             t.t_s.push(s);
             t.gyr_rad_s.push(w.into());
             t.acc_m_s2.push([0.0, 0.0, 9.8]);
@@ -253,7 +280,7 @@ mod tests {
     #[test]
     fn the_hard_iron_and_the_lag_are_found_from_the_turning_alone() {
         let h0 = Vector3::new(1.5, -0.8, 2.0);
-        let t = turning(h0, 3, 1);
+        let t = turning(h0, 0, 3, 1);
         let seen = gyro_seen(&t, 0.04, 10.0).expect("determined");
         assert!((seen.h0_ut - h0).norm() < 0.1, "{}", seen.h0_ut);
         assert!((seen.lag_rows - 3.0).abs() < 0.3, "{}", seen.lag_rows);
@@ -263,16 +290,39 @@ mod tests {
             seen.window_scatter_ut
         );
         // taken at the gyro's rows, the field's turning is not fitted as well
-        let none = gyro_seen(&turning(h0, 0, 1), 0.04, 10.0).expect("determined");
+        let none = gyro_seen(&turning(h0, 0, 0, 1), 0.04, 10.0).expect("determined");
         assert!(none.lag_rows.abs() < 0.3, "{}", none.lag_rows);
     }
 
     #[test]
     fn readings_held_between_rows_are_counted() {
-        let t = turning(Vector3::zeros(), 0, 2);
+        let t = turning(Vector3::zeros(), 0, 0, 2);
         let share = held_share(&t);
         assert!((share - 0.5).abs() < 0.01, "{share}");
         let seen = gyro_seen(&t, 0.04, 10.0).expect("determined");
         assert!(seen.h0_ut.norm() < 0.1, "{}", seen.h0_ut);
+    }
+
+    #[test]
+    fn a_hard_iron_that_comes_is_seen_in_the_windows_after_it() {
+        let h0 = Vector3::new(0.5, 1.0, -4.0);
+        let t = turning(h0, 2500, 3, 1);
+        let seen = gyro_seen(&t, 0.04, 10.0).expect("determined");
+        assert_eq!(seen.windows.len(), 6);
+        // the window the step ends also sees the step's derivative
+        for w in seen
+            .windows
+            .iter()
+            .filter(|w| w.end_s < 29.0 || w.start_s >= 30.0)
+        {
+            let expected = if w.start_s >= 30.0 {
+                h0
+            } else {
+                Vector3::zeros()
+            };
+            let got = w.h0_ut.expect("each window turns");
+            assert!((got - expected).norm() < 0.15, "{w:?}");
+        }
+        assert!(seen.window_scatter_ut.is_some_and(|s| s > 1.0));
     }
 }

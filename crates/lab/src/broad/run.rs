@@ -62,6 +62,17 @@ pub fn sample(trial: &Trial, i: usize) -> Sample {
 /// Runs `trial` through a [`Pipeline`] made from `cfg` (its `rate_hz` set
 /// to the trial's), from `start`.
 pub fn run_headingd(trial: &Trial, cfg: &CoreConfig, start: &Start) -> Run {
+    run_headingd_watched(trial, cfg, start, &mut |_, _| {})
+}
+
+/// [`run_headingd`], with `watch` shown the pipeline after each row (its
+/// index and the pipeline as that row left it).
+pub fn run_headingd_watched(
+    trial: &Trial,
+    cfg: &CoreConfig,
+    start: &Start,
+    watch: &mut dyn FnMut(usize, &Pipeline),
+) -> Run {
     let mut cfg = cfg.clone();
     cfg.rate_hz = trial.rate_hz;
     let field = cfg.calibrator.field_strength;
@@ -105,6 +116,7 @@ pub fn run_headingd(trial: &Trial, cfg: &CoreConfig, start: &Start) -> Run {
         }
         out.quat.push(q);
         out.mag_st.push(st);
+        watch(i, &p);
     }
     out.state = p.calibration_state();
     out
