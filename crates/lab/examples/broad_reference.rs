@@ -7,18 +7,18 @@
 //!
 //! Per trial: how many rows the magnetometer reads behind the gyro, the
 //! share of readings held from the row before, the body's mean turn about
-//! the vertical (what a lag costs the heading: rate × lag), the hard iron left in the
-//! dataset's calibrated field as the gyro sees it ([`gyro_seen`]), and the
-//! heading (RMS, bias, spread) with the dataset's calibration as given and
-//! with that hard iron taken out too. Then the heading's RMS with the
-//! given calibration's offset moved by ±0.25 µT along each axis. Last, the
-//! mean heading RMS over the trials with each magnetometer reading taken
-//! for the row 0, 2, 3 or 4 rows before it (its lag taken out): headingd
-//! from a cold start and with no correction, and VQF. For the trials
-//! with a magnet attached, the hard iron the gyro sees over each 10 s
-//! against the one the cold start's calibration has at the window's end:
-//! when the magnet came and went, and how long the calibration took to
-//! follow.
+//! the vertical (what a lag costs the heading: rate × lag), the hard iron
+//! left in the dataset's calibrated field as the gyro sees it
+//! ([`gyro_seen`]), and the heading (RMS, bias, spread) with the dataset's
+//! calibration as given and with that hard iron taken out too. Then the
+//! heading's RMS with the given calibration's offset moved by ±0.25 µT
+//! along each axis; the mean heading RMS over the trials with the
+//! magnetometer's readings moved 0, 2, 3 or 4 rows earlier (its lag taken
+//! out), for headingd from a cold start and with no correction, and for
+//! VQF. Last, for the trials with a magnet attached, the hard iron the gyro
+//! sees over each 10 s against the one the cold start's calibration holds
+//! at the window's end: when the magnet came and went, and how long the
+//! calibration took to follow.
 
 use headingd_core::calib::Calibration;
 use headingd_core::pipeline::CoreConfig;
