@@ -12,6 +12,7 @@ mod attitude;
 mod baud_auto;
 mod broad;
 mod broad_bundled;
+mod broad_kinematics;
 mod broad_real;
 mod calibration;
 mod capture;
