@@ -11,7 +11,8 @@ use headingd_lab::broad::status::{trial_status, StatusRow};
 use headingd_lab::broad::{load_trial, Trial};
 use std::path::PathBuf;
 
-fn bundled(name: &str) -> Trial {
+/// One of the bundled excerpts, by its file name without `.csv.gz`.
+pub(crate) fn bundled(name: &str) -> Trial {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("tests/data/broad")
         .join(format!("{name}.csv.gz"));

@@ -2,18 +2,10 @@
 //! gyro alone (`headingd_lab::broad::kinematics`): the figures the BROAD
 //! notes argue from, checked on every machine.
 
+use crate::broad_bundled::bundled;
 use headingd_core::pipeline::CoreConfig;
 use headingd_lab::broad::kinematics::{gyro_seen, held_share};
-use headingd_lab::broad::run::{run_headingd_watched, Start};
-use headingd_lab::broad::{load_trial, Trial};
-use std::path::PathBuf;
-
-fn bundled(name: &str) -> Trial {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/broad")
-        .join(format!("{name}.csv.gz"));
-    load_trial(&path).unwrap_or_else(|e| panic!("{e}"))
-}
+use headingd_lab::broad::run::{run_headingd_calibrations, Start};
 
 #[test]
 fn the_real_magnetometer_reads_behind_the_gyro_and_is_calibrated() {
@@ -31,19 +23,13 @@ fn the_real_magnetometer_reads_behind_the_gyro_and_is_calibrated() {
 fn an_attached_magnet_is_seen_by_the_gyro_and_the_cold_start_follows_it() {
     let t = bundled("32_disturbed_attached_magnet_1cm_first115s");
     let seen = gyro_seen(&t, 0.035, 10.0).expect("the trial turns");
-    let mut ends = seen.windows.iter().map(|w| w.end_s).peekable();
-    let mut served = Vec::new();
-    run_headingd_watched(&t, &CoreConfig::default(), &Start::Cold, &mut |i, p| {
-        if ends.peek().is_some_and(|e| t.t_s[i] >= *e) {
-            ends.next();
-            served.push(p.calibrator().current().map(|c| c.h0));
-        }
-    });
+    let ends: Vec<usize> = seen.windows.iter().map(|w| w.last_row).collect();
+    let (_, served) = run_headingd_calibrations(&t, &CoreConfig::default(), &Start::Cold, &ends);
     let pairs: Vec<_> = seen
         .windows
         .iter()
         .zip(&served)
-        .filter_map(|(w, c)| Some((w.end_s, w.h0_ut?, (*c)?)))
+        .filter_map(|(w, c)| Some((t.t_s[w.last_row], w.h0_ut?, c.as_ref()?.h0)))
         .collect();
     // the magnet rides (tens of µT), then is taken away (under 2 µT)
     let on = pairs.iter().position(|(_, g, _)| g.norm() > 30.0);

@@ -23,7 +23,7 @@
 use headingd_core::calib::Calibration;
 use headingd_core::pipeline::CoreConfig;
 use headingd_lab::broad::kinematics::{gyro_seen, held_share};
-use headingd_lab::broad::run::{rest_field_ut, run_headingd_watched, run_vqf};
+use headingd_lab::broad::run::{rest_field_ut, run_headingd_calibrations, run_vqf};
 use headingd_lab::broad::{evaluate, load_dir, run_headingd, short_name, Start, Trial};
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use std::path::PathBuf;
@@ -86,22 +86,11 @@ fn follow(trial: &Trial, cfg: &CoreConfig) {
     let Some(seen) = gyro_seen(trial, HALF_SPAN_S, FOLLOW_WINDOW_S) else {
         return;
     };
-    let mut ends = seen.windows.iter().map(|w| w.end_s).peekable();
-    let mut served = Vec::new();
-    let run = run_headingd_watched(trial, cfg, &Start::Cold, &mut |i, p| {
-        if ends.peek().is_some_and(|e| trial.t_s[i] >= *e) {
-            ends.next();
-            served.push(p.calibrator().current().map(|c| c.h0));
-        }
-    });
+    let ends: Vec<usize> = seen.windows.iter().map(|w| w.last_row).collect();
+    let (run, held) = run_headingd_calibrations(trial, cfg, &Start::Cold, &ends);
     let fmt = |h: &Vector3<f64>| format!("[{:+.2} {:+.2} {:+.2}]", h.x, h.y, h.z);
-    for (w, cal) in seen.windows.iter().zip(&served) {
-        let rows: Vec<usize> = (0..trial.len())
-            .filter(|&k| trial.t_s[k] >= w.start_s && trial.t_s[k] <= w.end_s)
-            .collect();
-        let (Some(&a), Some(&b)) = (rows.first(), rows.last()) else {
-            continue;
-        };
+    for (w, cal) in seen.windows.iter().zip(&held) {
+        let (a, b) = (w.first_row, w.last_row);
         let m = evaluate(
             &run.quat[a..=b],
             &trial.ref_q[a..=b],
@@ -110,14 +99,15 @@ fn follow(trial: &Trial, cfg: &CoreConfig) {
         if m.n_evaluated == 0 {
             continue;
         }
+        let cal = cal.map(|c| c.h0);
         let apart = match (w.h0_ut, cal) {
             (Some(g), Some(c)) => format!("{:.2}", (g - c).norm()),
             _ => "—".to_owned(),
         };
         println!(
             "| {name} | {:.0}-{:.0} | {} | {} | {apart} | {:.2} |",
-            w.start_s,
-            w.end_s,
+            trial.t_s[a],
+            trial.t_s[b],
             w.h0_ut.as_ref().map_or("—".to_owned(), fmt),
             cal.as_ref().map_or("none".to_owned(), fmt),
             m.heading_rmse_deg

@@ -37,9 +37,9 @@ pub struct GyroSeen {
 /// One window's hard iron, [`GyroSeen::windows`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct Window {
-    /// Time of the window's first and last row, s.
-    pub start_s: f64,
-    pub end_s: f64,
+    /// The window's first and last row.
+    pub first_row: usize,
+    pub last_row: usize,
     /// Its hard iron, µT, if it turns about every axis enough.
     pub h0_ut: Option<Vector3<f64>>,
 }
@@ -156,15 +156,17 @@ pub fn gyro_seen(trial: &Trial, half_span_s: f64, window_s: f64) -> Option<GyroS
     let span = (2 * half + 1) as f64;
     let mean = |p: &[Vector3<f64>], k: usize| (p[k + half + 1] - p[k - half]) / span;
     let window_rows = ((window_s * trial.rate_hz) as usize).max(1);
-    // row k of the gyro against row k + s of the magnetometer
-    let fit = |s: usize, windows: bool| {
+    // row k of the gyro against row k + s of the magnetometer: the normal
+    // equations over all the movement and over each window
+    let fit = |s: usize| {
         let mut all = Normal::new();
-        let mut per_window = Vec::new();
+        let mut windows = Vec::new();
         let mut win = Normal::new();
         let mut first = half;
-        for k in half..n.saturating_sub(half + s) {
-            if windows && k % window_rows == 0 && k > first {
-                per_window.push((first, k - 1, win));
+        let end = n.saturating_sub(half + s);
+        for k in half..end {
+            if k % window_rows == 0 && k > first {
+                windows.push((first, k - 1, win));
                 win = Normal::new();
                 first = k;
             }
@@ -181,13 +183,11 @@ pub fn gyro_seen(trial: &Trial, half_span_s: f64, window_s: f64) -> Option<GyroS
             all.add(&w, &y);
             win.add(&w, &y);
         }
-        let last = n.saturating_sub(half + s + 1).max(first);
-        per_window.push((first, last, win));
-        (all, per_window)
+        windows.push((first, end.saturating_sub(1).max(first), win));
+        (all, windows)
     };
-    let residuals: Vec<Option<f64>> = (0..=MAX_LAG_ROWS)
-        .map(|s| fit(s, false).0.residual())
-        .collect();
+    let fits: Vec<_> = (0..=MAX_LAG_ROWS).map(fit).collect();
+    let residuals: Vec<Option<f64>> = fits.iter().map(|(all, _)| all.residual()).collect();
     let (best, r_best) = residuals
         .iter()
         .enumerate()
@@ -203,14 +203,13 @@ pub fn gyro_seen(trial: &Trial, half_span_s: f64, window_s: f64) -> Option<GyroS
         }
         _ => best as f64,
     };
-    let (all, windows) = fit(best, true);
+    let (all, windows) = &fits[best];
     let h0_ut = all.solve()?;
-    let time = |k: usize| trial.t_s.get(k).copied().unwrap_or(f64::NAN);
     let windows: Vec<Window> = windows
         .iter()
-        .map(|(a, b, w)| Window {
-            start_s: time(*a),
-            end_s: time(*b),
+        .map(|(first_row, last_row, w)| Window {
+            first_row: *first_row,
+            last_row: *last_row,
             h0_ut: w.turns_enough().then(|| w.solve()).flatten(),
         })
         .collect();
@@ -309,13 +308,15 @@ mod tests {
         let t = turning(h0, 2500, 3, 1);
         let seen = gyro_seen(&t, 0.04, 10.0).expect("determined");
         assert_eq!(seen.windows.len(), 6);
-        // the window the step ends also sees the step's derivative
+        // the window the step falls in (at 25 s) sees it as a turn of the field
+        let start_s = |w: &Window| t.t_s[w.first_row];
+        let end_s = |w: &Window| t.t_s[w.last_row];
         for w in seen
             .windows
             .iter()
-            .filter(|w| w.end_s < 29.0 || w.start_s >= 30.0)
+            .filter(|w| end_s(w) < 29.0 || start_s(w) >= 30.0)
         {
-            let expected = if w.start_s >= 30.0 {
+            let expected = if start_s(w) >= 30.0 {
                 h0
             } else {
                 Vector3::zeros()

@@ -67,7 +67,7 @@ pub fn run_headingd(trial: &Trial, cfg: &CoreConfig, start: &Start) -> Run {
 
 /// [`run_headingd`], with `watch` shown the pipeline after each row (its
 /// index and the pipeline as that row left it).
-pub fn run_headingd_watched(
+fn run_headingd_watched(
     trial: &Trial,
     cfg: &CoreConfig,
     start: &Start,
@@ -120,6 +120,24 @@ pub fn run_headingd_watched(
     }
     out.state = p.calibration_state();
     out
+}
+
+/// [`run_headingd`], with the calibration in use after each of `rows`
+/// (ascending; `None` where there was none yet).
+pub fn run_headingd_calibrations(
+    trial: &Trial,
+    cfg: &CoreConfig,
+    start: &Start,
+    rows: &[usize],
+) -> (Run, Vec<Option<Calibration>>) {
+    let mut next = rows.iter().copied().peekable();
+    let mut held = Vec::with_capacity(rows.len());
+    let run = run_headingd_watched(trial, cfg, start, &mut |i, p| {
+        while next.next_if(|&r| r == i).is_some() {
+            held.push(p.calibrator().current().copied());
+        }
+    });
+    (run, held)
 }
 
 /// The state a daemon would have saved and read back: through its JSON.
